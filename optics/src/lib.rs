@@ -1,0 +1,1 @@
+//! Keyhole `optics` (work in progress: see the issue tracker).

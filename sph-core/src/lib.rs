@@ -1,0 +1,1 @@
+//! Keyhole `sph-core` (work in progress: see the issue tracker).

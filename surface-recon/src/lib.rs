@@ -1,0 +1,1 @@
+//! Keyhole `surface-recon` (work in progress: see the issue tracker).

@@ -1,0 +1,15 @@
+//! One module per subcommand. Each exposes its clap arguments and a library
+//! function that does the work (so examples and tests call the same code path
+//! as the CLI).
+
+pub mod materials;
+
+use crate::cli::Command;
+use crate::error::AppError;
+
+/// Runs one parsed command, writing its report to `out`.
+pub fn dispatch(command: Command, out: &mut dyn std::io::Write) -> Result<(), AppError> {
+    match command {
+        Command::Materials(c) => materials::run(c, out),
+    }
+}
