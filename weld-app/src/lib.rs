@@ -11,6 +11,7 @@ pub mod cli;
 pub mod commands;
 pub mod error;
 pub mod output;
+pub mod raytrace_tcp;
 
 pub use error::AppError;
 
