@@ -1,6 +1,7 @@
 //! Output writers shared by the commands: VTK XML files for ParaView and
 //! atomic file writing (nothing half-written on disk).
 
+pub mod charts;
 pub mod vtk;
 
 use std::io::Write;
