@@ -1,0 +1,331 @@
+//! A hand-written bounding volume hierarchy: binned SAH build (16 bins on
+//! all three axes, Wald 2007), depth-first flattened nodes, ordered
+//! near-child-first traversal, and the two-sided Möller–Trumbore (1997)
+//! ray–triangle test in f64.
+
+use nalgebra::{Point3, Vector3};
+
+use crate::caster::{Hit, RayCaster};
+
+const BINS: usize = 16;
+const MAX_LEAF: usize = 4;
+const STACK: usize = 64;
+/// Deeper nodes become leaves, so the traversal stack (one entry per level) never overflows.
+const MAX_DEPTH: usize = 60;
+
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    min: [f64; 3],
+    max: [f64; 3],
+    /// Interior: index of the right child (left is the next node). Leaf: first triangle.
+    offset: u32,
+    /// 0 for an interior node, else the number of triangles.
+    count: u32,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Tri {
+    v0: [f64; 3],
+    e1: [f64; 3],
+    e2: [f64; 3],
+    id: u32,
+}
+
+#[derive(Clone, Copy)]
+struct Aabb {
+    min: [f64; 3],
+    max: [f64; 3],
+}
+
+impl Aabb {
+    const EMPTY: Aabb = Aabb { min: [f64::INFINITY; 3], max: [f64::NEG_INFINITY; 3] };
+    #[inline]
+    fn grow_point(&mut self, p: &[f64; 3]) {
+        for k in 0..3 {
+            self.min[k] = self.min[k].min(p[k]);
+            self.max[k] = self.max[k].max(p[k]);
+        }
+    }
+    #[inline]
+    fn grow(&mut self, b: &Aabb) {
+        for k in 0..3 {
+            self.min[k] = self.min[k].min(b.min[k]);
+            self.max[k] = self.max[k].max(b.max[k]);
+        }
+    }
+    #[inline]
+    fn half_area(&self) -> f64 {
+        let d = [self.max[0] - self.min[0], self.max[1] - self.min[1], self.max[2] - self.min[2]];
+        if d[0] < 0.0 {
+            return 0.0;
+        }
+        d[0] * d[1] + d[1] * d[2] + d[2] * d[0]
+    }
+}
+
+/// A BVH over a triangle mesh (see the module docs).
+#[derive(Clone, Debug)]
+pub struct Bvh {
+    nodes: Vec<Node>,
+    tris: Vec<Tri>,
+}
+
+impl Bvh {
+    /// Builds the hierarchy over the triangles listed in `active` (indices into
+    /// `triangles`; degenerate triangles can be left out). Indices must be valid.
+    ///
+    /// ```
+    /// use optics::caster::RayCaster;
+    /// use optics::nalgebra::{Point3, Vector3};
+    /// let v = [Point3::new(-1.0, -1.0, 0.0), Point3::new(1.0, -1.0, 0.0), Point3::new(0.0, 1.0, 0.0)];
+    /// let bvh = optics::bvh::Bvh::build(&v, &[[0, 1, 2]], &[0]);
+    /// let hit = bvh.closest_hit(&Point3::new(0.0, 0.0, 1.0), &-Vector3::z(), 10.0).unwrap();
+    /// assert_eq!(hit.triangle, 0);
+    /// assert!((hit.distance_m - 1.0).abs() < 1e-15);
+    /// ```
+    pub fn build(vertices: &[Point3<f64>], triangles: &[[u32; 3]], active: &[u32]) -> Bvh {
+        let n = active.len();
+        let mut boxes = Vec::with_capacity(n);
+        let mut centroids = Vec::with_capacity(n);
+        for &t in active {
+            let [a, b, c] = triangles[t as usize].map(|i| vertices[i as usize]);
+            let mut bb = Aabb::EMPTY;
+            for p in [a, b, c] {
+                bb.grow_point(&[p.x, p.y, p.z]);
+            }
+            boxes.push(bb);
+            centroids.push([(a.x + b.x + c.x) / 3.0, (a.y + b.y + c.y) / 3.0, (a.z + b.z + c.z) / 3.0]);
+        }
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        let mut nodes = Vec::with_capacity(2 * n.max(1));
+        if n > 0 {
+            build_recursive(&mut nodes, &mut order, 0, n, &boxes, &centroids, 0);
+        }
+        let tris = order
+            .iter()
+            .map(|&k| {
+                let id = active[k as usize];
+                let [a, b, c] = triangles[id as usize].map(|i| vertices[i as usize]);
+                let e1 = b - a;
+                let e2 = c - a;
+                Tri { v0: [a.x, a.y, a.z], e1: [e1.x, e1.y, e1.z], e2: [e2.x, e2.y, e2.z], id }
+            })
+            .collect();
+        Bvh { nodes, tris }
+    }
+
+    /// Number of nodes (for diagnostics).
+    pub fn node_count(&self) -> usize {
+        self.nodes.len()
+    }
+}
+
+fn bounds_of(order: &[u32], boxes: &[Aabb]) -> Aabb {
+    let mut b = Aabb::EMPTY;
+    for &k in order {
+        b.grow(&boxes[k as usize]);
+    }
+    b
+}
+
+fn build_recursive(nodes: &mut Vec<Node>, order: &mut [u32], start: usize, end: usize, boxes: &[Aabb], centroids: &[[f64; 3]], depth: usize) {
+    let me = nodes.len();
+    let bb = bounds_of(&order[start..end], boxes);
+    nodes.push(Node { min: bb.min, max: bb.max, offset: start as u32, count: (end - start) as u32 });
+    let count = end - start;
+    if count <= MAX_LEAF || depth >= MAX_DEPTH {
+        return;
+    }
+    let mut cb = Aabb::EMPTY;
+    for &k in &order[start..end] {
+        cb.grow_point(&centroids[k as usize]);
+    }
+    // Binned SAH over the three axes.
+    let mut best = (f64::INFINITY, 0usize, 0usize); // cost, axis, split bin
+    for axis in 0..3 {
+        let lo = cb.min[axis];
+        let extent = cb.max[axis] - lo;
+        if extent <= 0.0 {
+            continue;
+        }
+        let scale = BINS as f64 / extent;
+        let mut bin_box = [Aabb::EMPTY; BINS];
+        let mut bin_count = [0usize; BINS];
+        for &k in &order[start..end] {
+            let b = (((centroids[k as usize][axis] - lo) * scale) as usize).min(BINS - 1);
+            bin_count[b] += 1;
+            bin_box[b].grow(&boxes[k as usize]);
+        }
+        let mut right_area = [0.0; BINS];
+        let mut right_count = [0usize; BINS];
+        let mut acc = Aabb::EMPTY;
+        let mut c = 0;
+        for b in (1..BINS).rev() {
+            acc.grow(&bin_box[b]);
+            c += bin_count[b];
+            right_area[b] = acc.half_area();
+            right_count[b] = c;
+        }
+        let mut acc = Aabb::EMPTY;
+        let mut c = 0;
+        for b in 0..BINS - 1 {
+            acc.grow(&bin_box[b]);
+            c += bin_count[b];
+            if c == 0 || right_count[b + 1] == 0 {
+                continue;
+            }
+            let cost = acc.half_area() * c as f64 + right_area[b + 1] * right_count[b + 1] as f64;
+            if cost < best.0 {
+                best = (cost, axis, b + 1);
+            }
+        }
+    }
+    let leaf_cost = bb.half_area() * count as f64;
+    let mid = if best.0.is_finite() {
+        if best.0 >= leaf_cost && count <= 4 * MAX_LEAF {
+            return; // splitting does not pay: keep the leaf
+        }
+        let (axis, split) = (best.1, best.2);
+        let lo = cb.min[axis];
+        let scale = BINS as f64 / (cb.max[axis] - lo);
+        let slice = &mut order[start..end];
+        let mut i = 0;
+        let mut j = slice.len();
+        while i < j {
+            let b = (((centroids[slice[i] as usize][axis] - lo) * scale) as usize).min(BINS - 1);
+            if b < split {
+                i += 1;
+            } else {
+                j -= 1;
+                slice.swap(i, j);
+            }
+        }
+        start + i
+    } else {
+        // All centroids coincide: split the list in half.
+        start + count / 2
+    };
+    nodes[me].count = 0;
+    build_recursive(nodes, order, start, mid, boxes, centroids, depth + 1);
+    let right = nodes.len();
+    nodes[me].offset = right as u32;
+    build_recursive(nodes, order, mid, end, boxes, centroids, depth + 1);
+}
+
+#[inline(always)]
+fn slab(node: &Node, o: &[f64; 3], inv: &[f64; 3], t_max: f64) -> f64 {
+    let mut t0 = 0.0f64;
+    let mut t1 = t_max;
+    for k in 0..3 {
+        let a = (node.min[k] - o[k]) * inv[k];
+        let b = (node.max[k] - o[k]) * inv[k];
+        let (near, far) = if a < b { (a, b) } else { (b, a) };
+        // NaN (0 · ∞ when the origin lies on a slab plane) keeps the old bound.
+        t0 = if near > t0 { near } else { t0 };
+        t1 = if far < t1 { far } else { t1 };
+    }
+    if t0 <= t1 { t0 } else { f64::INFINITY }
+}
+
+#[inline(always)]
+fn sub(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+#[inline(always)]
+fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+#[inline(always)]
+fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Two-sided Möller–Trumbore: distance t ∈ (0, t_max) or `None`.
+#[inline(always)]
+fn intersect(tri: &Tri, o: &[f64; 3], d: &[f64; 3], t_max: f64) -> Option<f64> {
+    let p = cross(d, &tri.e2);
+    let det = dot(&tri.e1, &p);
+    if det == 0.0 {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let tv = sub(o, &tri.v0);
+    let u = dot(&tv, &p) * inv;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = cross(&tv, &tri.e1);
+    let v = dot(d, &q) * inv;
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    let t = dot(&tri.e2, &q) * inv;
+    (t > 0.0 && t < t_max).then_some(t)
+}
+
+impl RayCaster for Bvh {
+    fn closest_hit(&self, origin: &Point3<f64>, dir: &Vector3<f64>, t_max: f64) -> Option<Hit> {
+        if self.nodes.is_empty() {
+            return None;
+        }
+        let o = [origin.x, origin.y, origin.z];
+        let d = [dir.x, dir.y, dir.z];
+        let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
+        let mut best_t = t_max;
+        let mut best = u32::MAX;
+        if slab(&self.nodes[0], &o, &inv, best_t).is_infinite() {
+            return None;
+        }
+        let mut stack = [0u32; STACK];
+        let mut sp = 0usize;
+        let mut node = 0usize;
+        loop {
+            let n = &self.nodes[node];
+            if n.count > 0 {
+                let first = n.offset as usize;
+                for tri in &self.tris[first..first + n.count as usize] {
+                    if let Some(t) = intersect(tri, &o, &d, best_t) {
+                        best_t = t;
+                        best = tri.id;
+                    }
+                }
+            } else {
+                let l = node + 1;
+                let r = n.offset as usize;
+                let tl = slab(&self.nodes[l], &o, &inv, best_t);
+                let tr = slab(&self.nodes[r], &o, &inv, best_t);
+                match (tl.is_finite(), tr.is_finite()) {
+                    (true, true) => {
+                        let (near, far) = if tl <= tr { (l, r) } else { (r, l) };
+                        // sp < MAX_DEPTH < STACK: one entry per tree level at most.
+                        stack[sp] = far as u32;
+                        sp += 1;
+                        node = near;
+                        continue;
+                    }
+                    (true, false) => {
+                        node = l;
+                        continue;
+                    }
+                    (false, true) => {
+                        node = r;
+                        continue;
+                    }
+                    (false, false) => {}
+                }
+            }
+            // Pop the next node whose box is still closer than the best hit.
+            loop {
+                if sp == 0 {
+                    return (best != u32::MAX).then_some(Hit { triangle: best, distance_m: best_t });
+                }
+                sp -= 1;
+                let cand = stack[sp] as usize;
+                if slab(&self.nodes[cand], &o, &inv, best_t).is_finite() {
+                    node = cand;
+                    break;
+                }
+            }
+        }
+    }
+}
