@@ -1,0 +1,467 @@
+//! The ball-pivoting algorithm of Bernardini, Mittleman, Rushmeier, Silva & Taubin,
+//! "The Ball-Pivoting Algorithm for Surface Reconstruction", IEEE TVCG 5(4), 1999.
+//!
+//! State: every point is *orphan* (unused), *front* (on at least one front edge) or
+//! *internal* (used, no front edge). The front is the set of directed mesh edges whose
+//! reverse is not in the mesh; each stores the opposite vertex of its triangle and is
+//! *active* (queued for pivoting) or *boundary* (pivoting failed).
+//!
+//! Pivoting an edge `i → j` of triangle `(i, j, o)`: the ρ-ball touching `i, j, o` on the
+//! outward side rotates about the edge away from `o`; for each candidate `k` within `2ρ` its
+//! centre for triangle `(j, i, k)` is computed and the one with the smallest rotation angle
+//! is hit first (so the ball is empty by construction). Angles within a relative tolerance
+//! (1e-9 of the radius, as arc length) count as equal and the lowest point index wins, which
+//! makes exact lattices (co-circular and co-spherical points) deterministic. The triangle
+//! `(j, i, k)` inherits the front's orientation; it is refused (edge → boundary) if `k` is
+//! internal, if it would repeat a directed edge (non-manifold or flipped), or if its normal
+//! disagrees with the sum of the three point normals. New edges whose reverse is on the
+//! front are *glued* (both leave the front) — this covers the paper's join and glue cases.
+//!
+//! Radii are processed in increasing order; for each larger radius the boundary edges whose
+//! triangle admits an empty ball of the new radius are re-activated and pivoted before any new
+//! seed is searched. Seeds: an orphan point, pairs of orphan neighbours in order of distance
+//! (ties by index), the triangle's normal agreeing with all three point normals, and an empty
+//! ρ-ball (points closer to its centre than ρ·(1 − 1e-9) reject it, points on the sphere do
+//! not). All geometry is done in f64 coordinates relative to the bounding-box centre.
+
+use std::collections::VecDeque;
+
+use nalgebra::{Point3, Vector3};
+
+use super::{BallPivotError, BallPivotParams};
+use crate::geometry::{V3, add, ball_center, cross, dist2, dot, norm2, scale, sub};
+use crate::grid::Grid;
+use crate::hash::KeyMap;
+
+/// Relative tolerance of the empty-ball test (points inside by less than this fraction of ρ² are on the sphere).
+const EMPTY_BALL_REL: f64 = 1e-9;
+/// Relative tolerance (arc length / ρ) under which two pivot angles count as equal.
+const ANGLE_ARC_REL: f64 = 1e-9;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum EdgeState {
+    Active,
+    Boundary,
+    /// The reverse edge is in the mesh too.
+    Inner,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Edge {
+    opp: u32,
+    state: EdgeState,
+}
+
+#[inline]
+fn key(a: u32, b: u32) -> u64 {
+    ((a as u64) << 32) | b as u64
+}
+#[inline]
+fn unkey(k: u64) -> (u32, u32) {
+    ((k >> 32) as u32, k as u32)
+}
+
+/// What one reconstruction did.
+#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize)]
+pub struct ReconstructionStats {
+    /// Input points.
+    pub points: usize,
+    /// Output triangles.
+    pub triangles: usize,
+    /// Seed triangles found (one per connected sheet, more where the front broke off).
+    pub seeds: usize,
+    /// Points dropped as duplicates of a lower-indexed point.
+    pub duplicate_points: usize,
+    /// Front edges left as boundary after the last radius.
+    pub boundary_edges: usize,
+    /// Points used by no triangle (duplicates excluded).
+    pub unused_points: usize,
+    /// Triangles added per radius, in the order of `params.radii`.
+    pub triangles_per_radius: Vec<usize>,
+}
+
+/// Reusable state of the reconstruction. After the first call with a cloud of a given size,
+/// further calls with clouds of at most that size allocate nothing.
+///
+/// ```
+/// use surface_recon::{BallPivotParams, BallPivotWorkspace, reconstruct_into};
+/// use surface_recon::nalgebra::{Point3, Vector3};
+/// // A unit square of four points, normals +z: two triangles.
+/// let pts = [Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 0.0, 0.0), Point3::new(1.0, 1.0, 0.0), Point3::new(0.0, 1.0, 0.0)];
+/// let nrm = [Vector3::z(); 4];
+/// let mut ws = BallPivotWorkspace::new();
+/// let stats = reconstruct_into(&pts, &nrm, &BallPivotParams::with_radii(vec![1.0]), &mut ws).unwrap();
+/// assert_eq!(stats.triangles, 2);
+/// for t in ws.triangles() {
+///     let (a, b, c) = (pts[t[0] as usize], pts[t[1] as usize], pts[t[2] as usize]);
+///     assert!((b - a).cross(&(c - a)).z > 0.0); // counter-clockwise seen from +z
+/// }
+/// ```
+#[derive(Debug, Default)]
+pub struct BallPivotWorkspace {
+    pos: Vec<V3>,
+    nrm: Vec<V3>,
+    dup: Vec<bool>,
+    used: Vec<bool>,
+    front_count: Vec<u32>,
+    grid: Grid,
+    edges: KeyMap<u64, Edge>,
+    queue: VecDeque<u64>,
+    boundary: Vec<u64>,
+    boundary_next: Vec<u64>,
+    seed_nbrs: Vec<(f64, u32)>,
+    triangles: Vec<[u32; 3]>,
+    stats: ReconstructionStats,
+}
+
+impl BallPivotWorkspace {
+    /// An empty workspace.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The triangles of the last reconstruction, as indices into its input points,
+    /// counter-clockwise seen from the outward side.
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        &self.triangles
+    }
+
+    /// The statistics of the last reconstruction.
+    pub fn stats(&self) -> &ReconstructionStats {
+        &self.stats
+    }
+}
+
+/// Checks points, normals and parameters; the reconstruction functions call it first.
+pub fn validate_input(points: &[Point3<f64>], normals: &[Vector3<f64>], params: &BallPivotParams) -> Result<(), BallPivotError> {
+    if points.is_empty() {
+        return Err(BallPivotError::EmptyCloud);
+    }
+    if points.len() != normals.len() {
+        return Err(BallPivotError::LengthMismatch { points: points.len(), normals: normals.len() });
+    }
+    if points.len() >= u32::MAX as usize {
+        return Err(BallPivotError::TooManyPoints(points.len()));
+    }
+    if let Some(index) = points.iter().position(|p| !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite())) {
+        let p = points[index];
+        return Err(BallPivotError::NonFinitePoint { index, value: [p.x, p.y, p.z] });
+    }
+    if let Some(index) = normals.iter().position(|n| {
+        let s = n.norm_squared();
+        !(s.is_finite() && s > 0.0)
+    }) {
+        let n = normals[index];
+        return Err(BallPivotError::BadNormal { index, value: [n.x, n.y, n.z] });
+    }
+    params.validate()
+}
+
+/// Reconstructs the surface through `points` (with outward `normals`) into `ws`; the triangles
+/// are then in [`BallPivotWorkspace::triangles`]. See the [module docs](self) for the algorithm.
+pub fn reconstruct_into(
+    points: &[Point3<f64>],
+    normals: &[Vector3<f64>],
+    params: &BallPivotParams,
+    ws: &mut BallPivotWorkspace,
+) -> Result<ReconstructionStats, BallPivotError> {
+    validate_input(points, normals, params)?;
+    let n = points.len();
+    // Local coordinates about the bounding-box centre.
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    let centre = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])];
+    ws.pos.clear();
+    ws.pos.extend(points.iter().map(|p| [p.x - centre[0], p.y - centre[1], p.z - centre[2]]));
+    ws.nrm.clear();
+    ws.nrm.extend(normals.iter().map(|v| {
+        let s = 1.0 / v.norm();
+        [v.x * s, v.y * s, v.z * s]
+    }));
+    ws.dup.clear();
+    ws.dup.resize(n, false);
+    ws.used.clear();
+    ws.used.resize(n, false);
+    ws.front_count.clear();
+    ws.front_count.resize(n, 0);
+    ws.edges.clear();
+    ws.queue.clear();
+    ws.boundary.clear();
+    ws.triangles.clear();
+    ws.stats.triangles_per_radius.clear();
+    let mut stats = std::mem::take(&mut ws.stats);
+    stats.points = n;
+    stats.seeds = 0;
+
+    for (r_index, &rho) in params.radii.iter().enumerate() {
+        let before = ws.triangles.len();
+        ws.grid.build(&ws.pos, None, 2.0 * rho);
+        if r_index == 0 {
+            mark_duplicates(ws, params.duplicate_tolerance * rho);
+        }
+        let mut pivoter = Pivoter { rho, rho2: rho * rho };
+        // Re-pivot boundary edges with the larger ball first.
+        if r_index > 0 {
+            std::mem::swap(&mut ws.boundary, &mut ws.boundary_next);
+            ws.boundary.clear();
+            for idx in 0..ws.boundary_next.len() {
+                let k = ws.boundary_next[idx];
+                let (i, j) = unkey(k);
+                let Some(e) = ws.edges.get(&k).copied() else { continue };
+                if e.state != EdgeState::Boundary {
+                    continue;
+                }
+                let ok = ball_center(&ws.pos[i as usize], &ws.pos[j as usize], &ws.pos[e.opp as usize], pivoter.rho2)
+                    .is_some_and(|c| pivoter.ball_is_empty(ws, &c, [i, j, e.opp]));
+                if ok {
+                    if let Some(e) = ws.edges.get_mut(&k) {
+                        e.state = EdgeState::Active;
+                    }
+                    ws.queue.push_back(k);
+                } else {
+                    ws.boundary.push(k);
+                }
+            }
+            expand_front(ws, &mut pivoter);
+        }
+        // Seeds.
+        for s in 0..n as u32 {
+            if ws.used[s as usize] || ws.dup[s as usize] {
+                continue;
+            }
+            if find_seed(ws, &pivoter, s, params.seed_neighbours) {
+                stats.seeds += 1;
+                expand_front(ws, &mut pivoter);
+            }
+        }
+        stats.triangles_per_radius.push(ws.triangles.len() - before);
+    }
+    stats.triangles = ws.triangles.len();
+    stats.duplicate_points = ws.dup.iter().filter(|&&d| d).count();
+    stats.unused_points = (0..n).filter(|&i| !ws.used[i] && !ws.dup[i]).count();
+    stats.boundary_edges = ws.boundary.iter().filter(|k| ws.edges.get(k).is_some_and(|e| e.state == EdgeState::Boundary)).count();
+    ws.stats.clone_from(&stats);
+    Ok(stats)
+}
+
+/// Convenience: [`reconstruct_into`] with a fresh workspace, returning the mesh (all input points
+/// as vertices, unused ones included) and the statistics.
+///
+/// ```
+/// use surface_recon::{BallPivotParams, reconstruct};
+/// use surface_recon::nalgebra::{Point3, Vector3};
+/// let pts = vec![Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 0.0, 0.0), Point3::new(0.0, 1.0, 0.0)];
+/// let (mesh, stats) = reconstruct(&pts, &[Vector3::z(); 3], &BallPivotParams::with_radii(vec![1.0])).unwrap();
+/// assert_eq!(mesh.triangles, vec![[0, 1, 2]]);
+/// assert_eq!(stats.unused_points, 0);
+/// ```
+pub fn reconstruct(
+    points: &[Point3<f64>],
+    normals: &[Vector3<f64>],
+    params: &BallPivotParams,
+) -> Result<(crate::IndexedMesh, ReconstructionStats), BallPivotError> {
+    let mut ws = BallPivotWorkspace::new();
+    let stats = reconstruct_into(points, normals, params, &mut ws)?;
+    Ok((crate::IndexedMesh { vertices: points.to_vec(), triangles: std::mem::take(&mut ws.triangles) }, stats))
+}
+
+/// Marks every point within `tol` of a lower-indexed non-duplicate point.
+fn mark_duplicates(ws: &mut BallPivotWorkspace, tol: f64) {
+    let tol2 = tol * tol;
+    // Grid slots are sorted by cell; visit points in index order for determinism.
+    for i in 0..ws.pos.len() {
+        let p = ws.pos[i];
+        let mut is_dup = false;
+        let (grid, dup) = (&ws.grid, &ws.dup);
+        grid.for_each_near(&p, |slot| {
+            let j = grid.order[slot] as usize;
+            if j < i && !dup[j] && dist2(&grid.pos[slot], &p) <= tol2 {
+                is_dup = true;
+            }
+        });
+        ws.dup[i] = is_dup;
+    }
+}
+
+struct Pivoter {
+    rho: f64,
+    rho2: f64,
+}
+
+impl Pivoter {
+    /// No non-duplicate point other than `except` strictly inside the ball (relative tolerance).
+    fn ball_is_empty(&self, ws: &BallPivotWorkspace, c: &V3, except: [u32; 3]) -> bool {
+        let lim = self.rho2 * (1.0 - EMPTY_BALL_REL);
+        let mut empty = true;
+        ws.grid.for_each_near(c, |slot| {
+            if empty && dist2(&ws.grid.pos[slot], c) < lim {
+                let k = ws.grid.order[slot];
+                if !except.contains(&k) && !ws.dup[k as usize] {
+                    empty = false;
+                }
+            }
+        });
+        empty
+    }
+
+    /// The first point hit by the ball pivoting about `i → j` away from `o`, if any.
+    fn pivot(&self, ws: &BallPivotWorkspace, i: u32, j: u32, o: u32) -> Option<u32> {
+        let (pi, pj, po) = (&ws.pos[i as usize], &ws.pos[j as usize], &ws.pos[o as usize]);
+        let c = ball_center(pi, pj, po, self.rho2)?;
+        let m = scale(&add(pi, pj), 0.5);
+        let eij = sub(pj, pi);
+        let e = scale(&eij, 1.0 / norm2(&eij).sqrt());
+        let mut u = sub(&c, &m);
+        u = sub(&u, &scale(&e, dot(&u, &e)));
+        let rc = norm2(&u).sqrt();
+        if !(rc > 1e-9 * self.rho) {
+            return None;
+        }
+        u = scale(&u, 1.0 / rc);
+        let v = cross(&e, &u);
+        let eps = (ANGLE_ARC_REL * self.rho / rc).min(1e-3);
+        let reach2 = (rc + self.rho).powi(2) * (1.0 + 1e-9);
+        let mut best: Option<(f64, u32)> = None;
+        ws.grid.for_each_near(&m, |slot| {
+            let p = &ws.grid.pos[slot];
+            if dist2(p, &m) > reach2 {
+                return;
+            }
+            let k = ws.grid.order[slot];
+            if k == i || k == j || k == o || ws.dup[k as usize] {
+                return;
+            }
+            let Some(ck) = ball_center(pj, pi, p, self.rho2) else { return };
+            let d = sub(&ck, &m);
+            let mut theta = dot(&d, &v).atan2(dot(&d, &u));
+            if theta < -eps {
+                theta += std::f64::consts::TAU;
+            }
+            let theta = theta.max(0.0);
+            let better = match best {
+                None => true,
+                Some((bt, bk)) => theta < bt - eps || (theta <= bt + eps && k < bk),
+            };
+            if better {
+                best = Some((theta, k));
+            }
+        });
+        best.map(|(_, k)| k)
+    }
+}
+
+fn add_triangle(ws: &mut BallPivotWorkspace, t: [u32; 3], queue_new: bool) {
+    ws.triangles.push(t);
+    for &v in &t {
+        ws.used[v as usize] = true;
+    }
+    for e in 0..3 {
+        let (a, b) = (t[e], t[(e + 1) % 3]);
+        let opp = t[(e + 2) % 3];
+        let rev = key(b, a);
+        if let Some(r) = ws.edges.get_mut(&rev) {
+            // Glue: the reverse edge leaves the front.
+            if r.state != EdgeState::Inner {
+                r.state = EdgeState::Inner;
+                ws.front_count[a as usize] -= 1;
+                ws.front_count[b as usize] -= 1;
+            }
+            ws.edges.insert(key(a, b), Edge { opp, state: EdgeState::Inner });
+        } else {
+            ws.edges.insert(key(a, b), Edge { opp, state: EdgeState::Active });
+            ws.front_count[a as usize] += 1;
+            ws.front_count[b as usize] += 1;
+            if queue_new {
+                ws.queue.push_back(key(a, b));
+            }
+        }
+    }
+}
+
+fn expand_front(ws: &mut BallPivotWorkspace, pv: &mut Pivoter) {
+    while let Some(k) = ws.queue.pop_front() {
+        let Some(e) = ws.edges.get(&k).copied() else { continue };
+        if e.state != EdgeState::Active {
+            continue;
+        }
+        let (i, j) = unkey(k);
+        let accepted = pv.pivot(ws, i, j, e.opp).filter(|&c| {
+            let cu = c as usize;
+            if ws.used[cu] && ws.front_count[cu] == 0 {
+                return false; // internal vertex
+            }
+            if ws.edges.contains_key(&key(i, c)) || ws.edges.contains_key(&key(c, j)) {
+                return false; // would repeat a directed edge: non-manifold or flipped
+            }
+            let (pi, pj, pc) = (&ws.pos[i as usize], &ws.pos[j as usize], &ws.pos[cu]);
+            let nt = cross(&sub(pi, pj), &sub(pc, pj));
+            let ns = add(&add(&ws.nrm[i as usize], &ws.nrm[j as usize]), &ws.nrm[cu]);
+            dot(&nt, &ns) > 0.0
+        });
+        match accepted {
+            Some(c) => add_triangle(ws, [j, i, c], true),
+            None => {
+                if let Some(e) = ws.edges.get_mut(&k) {
+                    e.state = EdgeState::Boundary;
+                }
+                ws.boundary.push(k);
+            }
+        }
+    }
+}
+
+/// Tries seed triangles at orphan `s`; on success adds the triangle and queues its edges.
+fn find_seed(ws: &mut BallPivotWorkspace, pv: &Pivoter, s: u32, max_nbrs: usize) -> bool {
+    let ps = ws.pos[s as usize];
+    let reach2 = 4.0 * pv.rho2;
+    ws.seed_nbrs.clear();
+    {
+        let (grid, used, dup, nb) = (&ws.grid, &ws.used, &ws.dup, &mut ws.seed_nbrs);
+        grid.for_each_near(&ps, |slot| {
+            let k = grid.order[slot];
+            if k == s || used[k as usize] || dup[k as usize] {
+                return;
+            }
+            let d2 = dist2(&grid.pos[slot], &ps);
+            if d2 <= reach2 {
+                nb.push((d2, k));
+            }
+        });
+    }
+    ws.seed_nbrs.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    ws.seed_nbrs.truncate(max_nbrs);
+    let ns = ws.nrm[s as usize];
+    for a in 0..ws.seed_nbrs.len() {
+        for b in a + 1..ws.seed_nbrs.len() {
+            let (mut j, mut k) = (ws.seed_nbrs[a].1, ws.seed_nbrs[b].1);
+            let (mut pj, mut pk) = (ws.pos[j as usize], ws.pos[k as usize]);
+            if dist2(&pj, &pk) > reach2 {
+                continue;
+            }
+            let mut nt = cross(&sub(&pj, &ps), &sub(&pk, &ps));
+            let (mut nj, mut nk) = (ws.nrm[j as usize], ws.nrm[k as usize]);
+            if dot(&nt, &add(&add(&ns, &nj), &nk)) < 0.0 {
+                std::mem::swap(&mut j, &mut k);
+                std::mem::swap(&mut pj, &mut pk);
+                std::mem::swap(&mut nj, &mut nk);
+                nt = scale(&nt, -1.0);
+            }
+            if !(dot(&nt, &ns) > 0.0 && dot(&nt, &nj) > 0.0 && dot(&nt, &nk) > 0.0) {
+                continue;
+            }
+            let Some(c) = ball_center(&ps, &pj, &pk, pv.rho2) else { continue };
+            if !pv.ball_is_empty(ws, &c, [s, j, k]) {
+                continue;
+            }
+            add_triangle(ws, [s, j, k], true);
+            return true;
+        }
+    }
+    false
+}

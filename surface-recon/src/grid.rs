@@ -1,0 +1,176 @@
+//! A uniform grid over a point set, rebuilt in place (no allocation once its buffers are large
+//! enough). Points are sorted by cell (x fastest); a dense table gives the start of every
+//! (y, z) row, so a query visits the 3 × 3 rows around a cell and scans one contiguous run of
+//! each row.
+
+/// Uniform grid of cell side `cell` over a set of local (f64) positions.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct Grid {
+    cell: f64,
+    inv_cell: f64,
+    origin: [f64; 3],
+    dims: [usize; 3],
+    /// `row_start[r]..row_start[r + 1]` are the sorted entries of row `r = iy + dims[1] * iz`.
+    row_start: Vec<u32>,
+    /// Point index of every sorted entry.
+    pub(crate) order: Vec<u32>,
+    /// x cell of every sorted entry (for the in-row search).
+    ix: Vec<u32>,
+    /// Positions in sorted order (cache-friendly scans).
+    pub(crate) pos: Vec<[f64; 3]>,
+    keys: Vec<(u64, u32)>,
+}
+
+impl Grid {
+    /// Rebuilds the grid for `points` (skipping those with `skip[i]`) with cells of side at
+    /// least `min_cell`. The side grows if the row table would exceed a few entries per point.
+    pub(crate) fn build(&mut self, points: &[[f64; 3]], skip: Option<&[bool]>, min_cell: f64) {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in points {
+            for a in 0..3 {
+                lo[a] = lo[a].min(p[a]);
+                hi[a] = hi[a].max(p[a]);
+            }
+        }
+        if points.is_empty() {
+            lo = [0.0; 3];
+            hi = [0.0; 3];
+        }
+        let mut cell = min_cell;
+        let budget = 4 * points.len() + 4096;
+        loop {
+            let d = |a: usize| ((hi[a] - lo[a]) / cell).floor() as usize + 1;
+            if d(1).saturating_mul(d(2)) <= budget && d(0) < u32::MAX as usize {
+                self.dims = [d(0), d(1), d(2)];
+                break;
+            }
+            cell *= 2.0;
+        }
+        self.cell = cell;
+        self.inv_cell = 1.0 / cell;
+        self.origin = lo;
+        let nrows = self.dims[1] * self.dims[2];
+        self.keys.clear();
+        for (i, p) in points.iter().enumerate() {
+            if skip.is_some_and(|s| s[i]) {
+                continue;
+            }
+            let [x, y, z] = self.cell_of(p);
+            let row = y + self.dims[1] * z;
+            self.keys.push((((row as u64) << 32) | x as u64, i as u32));
+        }
+        self.keys.sort_unstable();
+        self.row_start.clear();
+        self.row_start.resize(nrows + 1, 0);
+        for &(k, _) in &self.keys {
+            self.row_start[(k >> 32) as usize + 1] += 1;
+        }
+        for r in 0..nrows {
+            self.row_start[r + 1] += self.row_start[r];
+        }
+        self.order.clear();
+        self.ix.clear();
+        self.pos.clear();
+        for &(k, i) in &self.keys {
+            self.order.push(i);
+            self.ix.push(k as u32);
+            self.pos.push(points[i as usize]);
+        }
+    }
+
+    /// The side of a cell actually used.
+    #[cfg(test)]
+    pub(crate) fn cell(&self) -> f64 {
+        self.cell
+    }
+
+    #[inline]
+    fn cell_of(&self, p: &[f64; 3]) -> [usize; 3] {
+        let mut c = [0usize; 3];
+        for a in 0..3 {
+            let f = ((p[a] - self.origin[a]) * self.inv_cell).floor();
+            c[a] = if f <= 0.0 { 0 } else { (f as usize).min(self.dims[a] - 1) };
+        }
+        c
+    }
+
+    /// Calls `f(sorted_slot)` for every entry in the 27 cells around `q` (which contain every
+    /// entry within `cell` of `q`; callers filter by distance). `sorted_slot` indexes
+    /// [`Grid::order`] and [`Grid::pos`]. Order: z, y, x ascending (deterministic).
+    #[inline]
+    pub(crate) fn for_each_near(&self, q: &[f64; 3], mut f: impl FnMut(usize)) {
+        if self.order.is_empty() {
+            return;
+        }
+        // Cell coordinates of q, possibly outside the grid by one.
+        let mut c = [0i64; 3];
+        for a in 0..3 {
+            c[a] = ((q[a] - self.origin[a]) * self.inv_cell).floor().clamp(-2.0, self.dims[a] as f64 + 1.0) as i64;
+        }
+        let x0 = (c[0] - 1).max(0) as u32;
+        let x1 = c[0] + 1;
+        if x1 < 0 {
+            return;
+        }
+        let x1 = x1.min(u32::MAX as i64) as u32;
+        for z in (c[2] - 1).max(0)..=(c[2] + 1).min(self.dims[2] as i64 - 1) {
+            for y in (c[1] - 1).max(0)..=(c[1] + 1).min(self.dims[1] as i64 - 1) {
+                let row = y as usize + self.dims[1] * z as usize;
+                let (s, e) = (self.row_start[row] as usize, self.row_start[row + 1] as usize);
+                if s == e {
+                    continue;
+                }
+                let ix = &self.ix[s..e];
+                let mut k = s + ix.partition_point(|&x| x < x0);
+                while k < e && self.ix[k] <= x1 {
+                    f(k);
+                    k += 1;
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn finds_exactly_the_brute_force_neighbours() {
+        // Pseudo-random points; every pair within the cell side must be visited.
+        let mut s = 12345u64;
+        let mut rnd = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let pts: Vec<[f64; 3]> = (0..2000).map(|_| [rnd() * 10.0 - 3.0, rnd() * 4.0, rnd() * 0.5 + 1000.0]).collect();
+        let mut g = Grid::default();
+        g.build(&pts, None, 0.7);
+        assert!(g.cell() >= 0.7);
+        for q in pts.iter().step_by(37) {
+            let mut found = Vec::new();
+            g.for_each_near(q, |k| {
+                let p = g.pos[k];
+                let d2 = (0..3).map(|a| (p[a] - q[a]).powi(2)).sum::<f64>();
+                if d2 <= 0.49 {
+                    found.push(g.order[k]);
+                }
+            });
+            found.sort();
+            let brute: Vec<u32> =
+                (0..pts.len() as u32).filter(|&i| (0..3).map(|a| (pts[i as usize][a] - q[a]).powi(2)).sum::<f64>() <= 0.49).collect();
+            assert_eq!(found, brute);
+        }
+    }
+
+    #[test]
+    fn huge_extent_coarsens_the_cells() {
+        let pts = vec![[0.0, 0.0, 0.0], [1e9, 1e9, 1e9], [1.0, 0.0, 0.0]];
+        let mut g = Grid::default();
+        g.build(&pts, None, 1.0);
+        let mut n = 0;
+        g.for_each_near(&pts[0], |_| n += 1);
+        assert!(n >= 2);
+    }
+}
