@@ -9,6 +9,7 @@
 
 pub mod cli;
 pub mod commands;
+pub mod coupling;
 pub mod error;
 pub mod output;
 pub mod raytrace_tcp;
