@@ -42,7 +42,7 @@ pub(crate) fn ball_center(a: &V3, b: &V3, c: &V3, rho2: f64) -> Option<V3> {
     let w = cross(&u, &v);
     let w2 = norm2(&w);
     let (u2, v2) = (norm2(&u), norm2(&v));
-    if !(w2 > 1e-20 * u2 * v2) {
+    if w2.is_nan() || w2 <= 1e-20 * u2 * v2 {
         return None;
     }
     let num = add(&scale(&cross(&v, &w), u2), &scale(&cross(&w, &u), v2));

@@ -166,3 +166,125 @@ fn bad_input_is_rejected_with_specific_errors() {
     let e = reconstruct(&pts, &nrm, &BallPivotParams::with_radii(vec![1.0, 3.0, 2.0])).unwrap_err();
     assert!(matches!(e, BallPivotError::UnsortedRadii { index: 2, .. }) && e.to_string().contains("increasing"), "{e}");
 }
+
+/// The full-size cloud of the issue: 2 × 1.6 mm plate, dx = 0.005 mm, 1 mm deep paraboloid of
+/// radius 0.25 mm (≈ 160k surface particles).
+pub fn full_plate() -> CavityPlate {
+    CavityPlate { n: [400, 320, 210], dx: 0.005e-3, radius: 0.25e-3, depth: 1.0e-3, open: true }
+}
+
+#[test]
+#[ignore = "full size (≈160k points), run with --ignored in release"]
+fn full_size_lattice_cavity_plate() {
+    let plate = full_plate();
+    let (_, d) = check_plate(plate, Vector3::zeros(), 1.0);
+    assert_eq!(d.euler_characteristic, 1);
+}
+
+#[test]
+#[ignore = "parameter sweep over cavity shapes, run with --ignored"]
+fn cavity_shape_sweep() {
+    for (r, depth) in [(3.0, 5.0), (8.0, 4.0), (10.0, 10.0), (12.5, 20.0), (5.5, 25.0), (15.0, 3.0), (9.7, 13.3)] {
+        for open in [true, false] {
+            let plate = CavityPlate { n: [44, 40, 30], dx: 1.0, radius: r, depth, open };
+            println!("R = {r}, depth = {depth}, open = {open}");
+            let (_, d) = check_plate(plate, Vector3::zeros(), 1.0);
+            assert_eq!(d.euler_characteristic, if open { 1 } else { 2 });
+        }
+    }
+}
+
+#[test]
+#[ignore = "prints the staircase area excess of lattice plates"]
+fn lattice_area_report() {
+    for plate in [small_plate(true), full_plate()] {
+        let (pts, nrm) = plate.surface();
+        let (mesh, _) = reconstruct(&pts, &nrm, &BallPivotParams::from_spacing(plate.dx)).unwrap();
+        // The lattice mesh spans the particle centres: half a spacing inside the analytic surfaces.
+        println!("mesh area {:.6e}, analytic {:.6e}, ratio {:.4}", mesh.area(), plate.open_area(), mesh.area() / plate.open_area());
+    }
+}
+
+fn projected_plate_area(plate: CavityPlate) -> (f64, f64) {
+    let (pts, _) = plate.surface();
+    let (proj, nrm): (Vec<_>, Vec<_>) = pts.iter().map(|p| plate.project(p)).unzip();
+    let (mesh, stats) = reconstruct(&proj, &nrm, &BallPivotParams::from_spacing(plate.dx)).unwrap();
+    let d = diagnose(&mesh);
+    println!("{stats:?}\n{d:?}");
+    assert_eq!((d.non_manifold_edges, d.non_manifold_vertices, d.inconsistent_edges, d.boundary_loops), (0, 0, 0, 1), "{d:?}");
+    (mesh.area(), plate.open_area_inner())
+}
+
+/// Lattice surface particles moved onto the smooth surface (top plane and paraboloid): the
+/// mesh area must match the analytic area within 2 %. (On the raw lattice the staircase adds
+/// about 2.4 % on the full-size plate — see `lattice_area_report`.)
+#[test]
+fn cavity_area_within_two_percent() {
+    let (area, analytic) = projected_plate_area(small_plate(true));
+    println!("area {area} analytic {analytic}");
+    assert!((area - analytic).abs() / analytic < 0.02, "area {area} vs {analytic}");
+}
+
+#[test]
+#[ignore = "full size, run with --ignored in release"]
+fn cavity_area_within_two_percent_full_size() {
+    let (area, analytic) = projected_plate_area(full_plate());
+    println!("area {area} analytic {analytic}");
+    assert!((area - analytic).abs() / analytic < 0.02, "area {area} vs {analytic}");
+}
+
+#[test]
+#[ignore = "debug"]
+fn debug_holes() {
+    let plate = full_plate();
+    let (pts, _) = plate.surface();
+    let (proj, nrm): (Vec<_>, Vec<_>) = pts.iter().map(|p| plate.project(p)).unzip();
+    let (mesh, _) = reconstruct(&proj, &nrm, &BallPivotParams::from_spacing(plate.dx)).unwrap();
+    let mut count = std::collections::HashMap::new();
+    for t in &mesh.triangles {
+        for e in 0..3 {
+            let (a, b) = (t[e], t[(e + 1) % 3]);
+            *count.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+        }
+    }
+    let (ax, ay) = (1e-3, 0.8e-3);
+    for ((a, b), c) in count {
+        if c == 1 {
+            let p = proj[a as usize];
+            let r = ((p.x - ax).powi(2) + (p.y - ay).powi(2)).sqrt();
+            if r < 0.3e-3 {
+                let q = proj[b as usize];
+                println!(
+                    "edge {a}-{b}: r = {:.4} dx, z = {:.4} dx, len {:.4} dx",
+                    r / plate.dx,
+                    (plate.top() - p.z) / plate.dx,
+                    (p - q).norm() / plate.dx
+                );
+            }
+        }
+    }
+}
+
+/// Deterministic pseudo-random numbers in [−1, 1).
+fn lcg(seed: u64) -> impl FnMut() -> f64 {
+    let mut s = seed;
+    move || {
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+}
+
+/// Jittered positions (±5 % of dx) and normals tilted by up to ~25°: still one clean sheet.
+#[test]
+fn jittered_plate_with_noisy_normals() {
+    let plate = small_plate(true);
+    let (pts, nrm) = plate.surface();
+    let mut r = lcg(7);
+    let pts: Vec<Point3<f64>> = pts.iter().map(|p| p + Vector3::new(r(), r(), r()) * 0.05 * plate.dx).collect();
+    let nrm: Vec<Vector3<f64>> = nrm.iter().map(|n| (n + Vector3::new(r(), r(), r()) * 0.25).normalize()).collect();
+    let (mesh, stats) = reconstruct(&pts, &nrm, &BallPivotParams::from_spacing(plate.dx)).unwrap();
+    let d = diagnose(&mesh);
+    println!("{stats:?}\n{d:?}");
+    assert_eq!((d.non_manifold_edges, d.non_manifold_vertices, d.inconsistent_edges, d.boundary_loops), (0, 0, 0, 1), "{d:?}");
+    assert_eq!((d.unused_points, d.components, d.euler_characteristic), (0, 1, 1));
+}

@@ -78,6 +78,8 @@ pub struct ReconstructionStats {
     pub unused_points: usize,
     /// Triangles added per radius, in the order of `params.radii`.
     pub triangles_per_radius: Vec<usize>,
+    /// Three-edge holes closed after the last radius (see [`BallPivotParams::fill_triangular_holes`]).
+    pub filled_holes: usize,
 }
 
 /// Reusable state of the reconstruction. After the first call with a cloud of a given size,
@@ -109,6 +111,7 @@ pub struct BallPivotWorkspace {
     queue: VecDeque<u64>,
     boundary: Vec<u64>,
     boundary_next: Vec<u64>,
+    boundary_sorted: Vec<(u32, u32)>,
     seed_nbrs: Vec<(f64, u32)>,
     triangles: Vec<[u32; 3]>,
     stats: ReconstructionStats,
@@ -242,6 +245,7 @@ pub fn reconstruct_into(
         }
         stats.triangles_per_radius.push(ws.triangles.len() - before);
     }
+    stats.filled_holes = if params.fill_triangular_holes { fill_triangular_holes(ws) } else { 0 };
     stats.triangles = ws.triangles.len();
     stats.duplicate_points = ws.dup.iter().filter(|&&d| d).count();
     stats.unused_points = (0..n).filter(|&i| !ws.used[i] && !ws.dup[i]).count();
@@ -320,7 +324,7 @@ impl Pivoter {
         let mut u = sub(&c, &m);
         u = sub(&u, &scale(&e, dot(&u, &e)));
         let rc = norm2(&u).sqrt();
-        if !(rc > 1e-9 * self.rho) {
+        if rc.is_nan() || rc <= 1e-9 * self.rho {
             return None;
         }
         u = scale(&u, 1.0 / rc);
@@ -464,4 +468,52 @@ fn find_seed(ws: &mut BallPivotWorkspace, pv: &Pivoter, s: u32, max_nbrs: usize)
         }
     }
     false
+}
+
+/// Closes every hole bounded by exactly three boundary edges `a → b → c → a` with the
+/// triangle `(b, a, c)`, if its normal agrees with the point normals and the three edges are
+/// not the rim of a lone triangle. Returns the number of holes closed.
+fn fill_triangular_holes(ws: &mut BallPivotWorkspace) -> usize {
+    ws.boundary_sorted.clear();
+    for &k in &ws.boundary {
+        if ws.edges.get(&k).is_some_and(|e| e.state == EdgeState::Boundary) {
+            ws.boundary_sorted.push(unkey(k));
+        }
+    }
+    ws.boundary_sorted.sort_unstable();
+    ws.boundary_sorted.dedup();
+    let mut filled = 0;
+    for idx in 0..ws.boundary_sorted.len() {
+        let (a, b) = ws.boundary_sorted[idx];
+        let Some(eab) = ws.edges.get(&key(a, b)).copied() else { continue };
+        if eab.state != EdgeState::Boundary {
+            continue;
+        }
+        let start = ws.boundary_sorted.partition_point(|&(x, _)| x < b);
+        let mut found = None;
+        for &(x, c) in &ws.boundary_sorted[start..] {
+            if x != b {
+                break;
+            }
+            if c == a || eab.opp == c {
+                continue;
+            }
+            let (Some(ebc), Some(eca)) = (ws.edges.get(&key(b, c)), ws.edges.get(&key(c, a))) else { continue };
+            if ebc.state != EdgeState::Boundary || eca.state != EdgeState::Boundary {
+                continue;
+            }
+            let (pa, pb, pc) = (&ws.pos[a as usize], &ws.pos[b as usize], &ws.pos[c as usize]);
+            let nt = cross(&sub(pa, pb), &sub(pc, pb));
+            let ns = add(&add(&ws.nrm[a as usize], &ws.nrm[b as usize]), &ws.nrm[c as usize]);
+            if dot(&nt, &ns) > 0.0 {
+                found = Some(c);
+                break;
+            }
+        }
+        if let Some(c) = found {
+            add_triangle(ws, [b, a, c], false);
+            filled += 1;
+        }
+    }
+    filled
 }

@@ -25,11 +25,15 @@ pub struct BallPivotParams {
     /// Points closer than `duplicate_tolerance × radii[0]` to a lower-indexed point are
     /// treated as duplicates of it (left out of the mesh, counted in the statistics).
     pub duplicate_tolerance: f64,
+    /// After the last radius, close holes bounded by exactly three boundary edges (slivers whose
+    /// circumsphere holds another point for every radius, e.g. at a sharp rim) with one triangle
+    /// when its normal agrees with the point normals.
+    pub fill_triangular_holes: bool,
 }
 
 impl Default for BallPivotParams {
     fn default() -> Self {
-        Self { radii: Vec::new(), seed_neighbours: 24, duplicate_tolerance: 1e-6 }
+        Self { radii: Vec::new(), seed_neighbours: 24, duplicate_tolerance: 1e-6, fill_triangular_holes: true }
     }
 }
 

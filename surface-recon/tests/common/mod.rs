@@ -166,4 +166,42 @@ impl CavityPlate {
         let wall = std::f64::consts::PI / (6.0 * a * a) * ((1.0 + 4.0 * a * a * r * r).powf(1.5) - 1.0);
         lx * ly - std::f64::consts::PI * r * r + wall
     }
+
+    /// Closest point of the smooth open surface (top plane or paraboloid wall) to `p`, and its
+    /// outward normal there.
+    pub fn project(&self, p: &Point3<f64>) -> (Point3<f64>, Vector3<f64>) {
+        let (ax, ay) = self.axis();
+        let (x, y) = (p.x - ax, p.y - ay);
+        let rp = (x * x + y * y).sqrt();
+        let a = self.depth / (self.radius * self.radius);
+        let z0 = self.top() - self.depth;
+        // Minimise (r − rp)² + (z0 + a r² − zp)² over r ∈ [0, R] by Newton's method.
+        let mut r = rp.min(self.radius);
+        for _ in 0..50 {
+            let f = z0 + a * r * r - p.z;
+            let g = (r - rp) + f * 2.0 * a * r;
+            let h = 1.0 + 2.0 * a * f + 4.0 * a * a * r * r;
+            let step = g / h.max(1e-12);
+            r = (r - step).clamp(0.0, self.radius);
+            if step.abs() < 1e-15 * self.radius {
+                break;
+            }
+        }
+        let (ux, uy) = if rp > 0.0 { (x / rp, y / rp) } else { (1.0, 0.0) };
+        let on_wall = Point3::new(ax + r * ux, ay + r * uy, z0 + a * r * r);
+        let on_top = Point3::new(p.x, p.y, self.top());
+        let top_ok = rp >= self.radius;
+        if top_ok && (on_top - p).norm() <= (on_wall - p).norm() {
+            (on_top, Vector3::z())
+        } else {
+            let n = Vector3::new(-2.0 * a * r * ux, -2.0 * a * r * uy, 1.0).normalize();
+            (on_wall, n)
+        }
+    }
+    /// Analytic area of the open surface over the part of the top plane the particles span
+    /// (`[dx/2, L − dx/2]` in x and y).
+    pub fn open_area_inner(&self) -> f64 {
+        let shrink = ((self.n[0] - 1) * (self.n[1] - 1)) as f64 * self.dx * self.dx - (self.n[0] * self.n[1]) as f64 * self.dx * self.dx;
+        self.open_area() + shrink
+    }
 }
