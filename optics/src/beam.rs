@@ -31,6 +31,7 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::polarization::BeamPolarization;
+use crate::polarization::RayPolarization;
 use crate::rng::{orthonormal_basis, splitmix64, standard_normal};
 
 /// 1 − e⁻²: the power fraction inside the 1/e² radius of a Gaussian.
@@ -275,7 +276,7 @@ impl LaserBeam {
     /// Prepares per-trace constants for [`BeamSampler::ray`].
     pub fn sampler(&self, seed: u64, start_z_m: f64, top_z_m: f64) -> BeamSampler<'_> {
         let axis = Unit::new_normalize(Vector3::from(self.axis));
-        let (e1, e2) = orthonormal_basis(&axis);
+        let (e1, e2) = transverse_frame(&axis);
         let top_center = Point3::new(self.center_m[0], self.center_m[1], top_z_m);
         let focus = top_center + axis.into_inner() * (self.focal_height_m / axis.z);
         let zr = self.rayleigh_length_m();
@@ -305,6 +306,16 @@ pub struct BeamSampler<'a> {
     cum: Vec<f64>,
 }
 
+/// The beam's transverse frame: e₁ = x̂ projected ⊥ to the axis, e₂ = e₁ × axis
+/// (for the axis −z: e₁ = x̂, e₂ = ŷ). Polarisation angles refer to it.
+pub fn transverse_frame(axis: &Unit<Vector3<f64>>) -> (Vector3<f64>, Vector3<f64>) {
+    let x = Vector3::x();
+    let p = x - axis.into_inner() * axis.dot(&x);
+    let e1 = if p.norm() > 1e-9 { p.normalize() } else { orthonormal_basis(axis).0 };
+    let e2 = e1.cross(axis);
+    (e1, e2)
+}
+
 /// R2 sequence constants 1/φ₂ and 1/φ₂², φ₂ the plastic number.
 const R2: [f64; 2] = [0.754_877_666_246_692_8, 0.569_840_290_998_053_2];
 
@@ -327,6 +338,10 @@ impl BeamSampler<'_> {
         };
         let t = (self.start_z_m - p0.z) / dir.z;
         (p0 + dir.into_inner() * t, dir)
+    }
+    /// The polarisation state of a source ray with direction `dir`.
+    pub fn polarization(&self, dir: &Unit<Vector3<f64>>) -> RayPolarization {
+        self.beam.polarization.ray_state(&self.e1, &self.e2, dir)
     }
     /// The beam.
     pub fn beam(&self) -> &LaserBeam {

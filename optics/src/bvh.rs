@@ -3,6 +3,8 @@
 //! near-child-first traversal, and the two-sided Möller–Trumbore (1997)
 //! ray–triangle test in f64.
 
+#![allow(clippy::needless_range_loop)] // fixed 3-component loops read clearer with an index
+
 use nalgebra::{Point3, Vector3};
 
 use crate::caster::{Hit, RayCaster};
@@ -128,7 +130,15 @@ fn bounds_of(order: &[u32], boxes: &[Aabb]) -> Aabb {
     b
 }
 
-fn build_recursive(nodes: &mut Vec<Node>, order: &mut [u32], start: usize, end: usize, boxes: &[Aabb], centroids: &[[f64; 3]], depth: usize) {
+fn build_recursive(
+    nodes: &mut Vec<Node>,
+    order: &mut [u32],
+    start: usize,
+    end: usize,
+    boxes: &[Aabb],
+    centroids: &[[f64; 3]],
+    depth: usize,
+) {
     let me = nodes.len();
     let bb = bounds_of(&order[start..end], boxes);
     nodes.push(Node { min: bb.min, max: bb.max, offset: start as u32, count: (end - start) as u32 });

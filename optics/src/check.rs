@@ -164,8 +164,9 @@ pub struct ReflectionReport {
 /// ```
 pub fn reflection_model(model: &dyn ReflectionModel, samples: usize, seed: u64) -> Result<ReflectionReport, CheckError> {
     let n = samples.max(1000);
-    let normals = [Vector3::z_axis(), Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8)), Unit::new_normalize(Vector3::new(-1.0, 0.2, -0.1))];
-    let incidences_deg = [0.0, 30.0, 60.0, 85.0];
+    let normals =
+        [Vector3::z_axis(), Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8)), Unit::new_normalize(Vector3::new(-1.0, 0.2, -0.1))];
+    let incidences_deg: [f64; 4] = [0.0, 30.0, 60.0, 85.0];
     let delta = model.delta_fraction();
     if !(0.0..=1.0).contains(&delta) {
         return fail("delta fraction in [0, 1]", format!("delta_fraction() = {delta}"));
@@ -176,7 +177,7 @@ pub fn reflection_model(model: &dyn ReflectionModel, samples: usize, seed: u64) 
         for (ii, &deg) in incidences_deg.iter().enumerate() {
             // Incident direction: angle `deg` from −n, arbitrary azimuth.
             let back = Unit::new_unchecked(-normal.into_inner());
-            let incident = direction_about(&back, (deg as f64).to_radians().cos(), 0.7 + ni as f64 + ii as f64);
+            let incident = direction_about(&back, deg.to_radians().cos(), 0.7 + ni as f64 + ii as f64);
             let mirror_dir = mirror(&incident, normal);
             // ∫ pdf over the hemisphere on a (μ, φ) midpoint grid.
             let (nm, nphi) = (200, 128);

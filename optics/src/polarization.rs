@@ -24,14 +24,15 @@ pub enum BeamPolarization {
     /// Unpolarised (mean of s and p at every bounce).
     #[default]
     Unpolarized,
-    /// Linear, E field at `angle_deg` from the x axis (in the x–y plane).
+    /// Linear, E field at `angle_deg` from e₁ towards e₂ of the beam's
+    /// transverse frame (for a beam along −z: from +x towards +y).
     Linear {
         /// Angle of the E field from +x, degrees.
         angle_deg: f64,
     },
     /// Circular (right- or left-handed).
     Circular {
-        /// `true`: E = (x̂ + i ŷ)/√2, `false`: (x̂ − i ŷ)/√2.
+        /// `true`: E = (e₁ + i e₂)/√2, `false`: (e₁ − i e₂)/√2.
         right_handed: bool,
     },
 }
@@ -49,18 +50,21 @@ pub enum RayPolarization {
 }
 
 impl BeamPolarization {
-    /// The state of a source ray travelling along `dir`.
-    pub fn ray_state(&self, dir: &Unit<Vector3<f64>>) -> RayPolarization {
+    /// The state of a source ray travelling along `dir`, for the beam's
+    /// transverse frame (e₁, e₂) ([`crate::beam::transverse_frame`]).
+    pub fn ray_state(&self, e1: &Vector3<f64>, e2: &Vector3<f64>, dir: &Unit<Vector3<f64>>) -> RayPolarization {
+        let c1 = e1.map(|x| Complex::new(x, 0.0));
+        let c2 = e2.map(|x| Complex::new(x, 0.0));
         let e = match *self {
             BeamPolarization::Unpolarized => return RayPolarization::Unpolarized,
             BeamPolarization::Linear { angle_deg } => {
                 let (s, c) = angle_deg.to_radians().sin_cos();
-                Vector3::new(Complex::new(c, 0.0), Complex::new(s, 0.0), Complex::new(0.0, 0.0))
+                c1 * Complex::new(c, 0.0) + c2 * Complex::new(s, 0.0)
             }
             BeamPolarization::Circular { right_handed } => {
                 let h = std::f64::consts::FRAC_1_SQRT_2;
                 let im = if right_handed { h } else { -h };
-                Vector3::new(Complex::new(h, 0.0), Complex::new(0.0, im), Complex::new(0.0, 0.0))
+                c1 * Complex::new(h, 0.0) + c2 * Complex::new(0.0, im)
             }
         };
         RayPolarization::Pure(project_transverse(&e, dir))

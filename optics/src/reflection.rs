@@ -170,11 +170,7 @@ impl Mixed {
 
 impl ReflectionModel for Mixed {
     fn reflect(&self, incident: &Unit<Vector3<f64>>, normal: &Unit<Vector3<f64>>, rng: &mut dyn Rng) -> Reflected {
-        if uniform01(rng) < self.n_diff {
-            UniformDiffuse.reflect(incident, normal, rng)
-        } else {
-            Specular.reflect(incident, normal, rng)
-        }
+        if uniform01(rng) < self.n_diff { UniformDiffuse.reflect(incident, normal, rng) } else { Specular.reflect(incident, normal, rng) }
     }
     fn pdf(&self, i: &Unit<Vector3<f64>>, normal: &Unit<Vector3<f64>>, o: &Unit<Vector3<f64>>) -> Option<f64> {
         UniformDiffuse.pdf(i, normal, o).map(|p| p * self.n_diff)

@@ -202,9 +202,10 @@ impl SurfaceOptics {
             return SurfaceOptics::fixed(a);
         }
         let get = |state| {
-            material.refractive_index(wavelength_m, state).map(|c| SurfaceResponse::Fresnel { n: c.re, k: c.im.abs() }).ok_or_else(|| {
-                SurfaceError::NoIndex { material: material.name().to_string(), state, wavelength_nm: wavelength_m * 1e9 }
-            })
+            material
+                .refractive_index(wavelength_m, state)
+                .map(|c| SurfaceResponse::Fresnel { n: c.re, k: c.im.abs() })
+                .ok_or_else(|| SurfaceError::NoIndex { material: material.name().to_string(), state, wavelength_nm: wavelength_m * 1e9 })
         };
         Ok(SurfaceOptics { solid: get(OpticalState::Solid)?, liquid: get(OpticalState::Liquid)? })
     }
@@ -326,9 +327,7 @@ impl Scene {
             .collect();
         let caster: Arc<dyn RayCaster> = match options.backend {
             Backend::Bvh => Arc::new(Bvh::build(&vertices, &triangles, &active)),
-            Backend::Parry => {
-                Arc::new(ParryCaster::build(&vertices, &triangles, &active).ok_or(SceneError::Backend(Backend::Parry))?)
-            }
+            Backend::Parry => Arc::new(ParryCaster::build(&vertices, &triangles, &active).ok_or(SceneError::Backend(Backend::Parry))?),
         };
         let degenerate = triangles.len() - active.len();
         let n = triangles.len();

@@ -7,10 +7,13 @@
 //! 1. the segment ends at the closest hit, or at the exit of the mesh's
 //!    bounding box (→ escaped, whatever the direction);
 //! 2. with volume scattering a free path d = −ln(1 − ξ)/λ_v is drawn
-//!    (eq. (6) inverted); if d is shorter than the segment and the event lies
-//!    at or below the workpiece top, the ray scatters there: (1 − ω)P goes to
-//!    the vapour, P ← ωP, the new direction comes from the phase function;
-//!    otherwise the event is ignored (the paper's rule);
+//!    (eq. (6) inverted) and measured along the part of the segment that lies
+//!    at or below the workpiece top (the vapour fills the capillary, not the
+//!    space above the workpiece); if it ends before the wall hit, the ray
+//!    scatters there: (1 − ω)P goes to the vapour, P ← ωP, the new direction
+//!    comes from the phase function; an event that would fall above the top or
+//!    beyond the hit is ignored (the paper's rule). Because free paths are
+//!    memoryless this gives exactly exp(−λ_v L) transmission through a depth L;
 //! 3. at a hit, A = Fresnel absorptance (or the fixed one) at the local angle of
 //!    incidence and the ray's polarisation, A·P is booked on the triangle,
 //!    P ← (1 − A)P, and the reflection model gives the new direction;
@@ -405,6 +408,25 @@ fn box_exit(o: &Point3<f64>, d: &Vector3<f64>, bmin: &[f64; 3], bmax: &[f64; 3])
     (t0 <= t1 && t1 > 0.0).then_some(t1)
 }
 
+/// The part [t_a, t_b] of the segment [0, t_seg] that lies at or below the
+/// workpiece top (where the scattering vapour is), or `None`.
+#[inline]
+fn below_top(oz: f64, dz: f64, top: f64, t_seg: f64) -> Option<(f64, f64)> {
+    let (ta, tb) = if dz < 0.0 {
+        (((top - oz) / dz).max(0.0), t_seg)
+    } else if dz > 0.0 {
+        if oz > top {
+            return None;
+        }
+        (0.0, ((top - oz) / dz).min(t_seg))
+    } else if oz <= top {
+        (0.0, t_seg)
+    } else {
+        return None;
+    };
+    (tb > ta).then_some((ta, tb))
+}
+
 #[inline]
 fn record(path: &mut Option<&mut RayPath>, p: Point3<f64>, power: f64) {
     if let Some(path) = path {
@@ -416,7 +438,7 @@ fn record(path: &mut Option<&mut RayPath>, p: Point3<f64>, power: f64) {
 fn trace_ray(ctx: &Ctx<'_>, index: u64, acc: &mut ChunkAcc, mut path: Option<&mut RayPath>) {
     let mut rng: RayRng = ray_rng(ctx.seed, index);
     let (mut o, mut d) = ctx.sampler.ray(index, &mut rng);
-    let mut pol = ctx.sampler.beam().polarization.ray_state(&d);
+    let mut pol = ctx.sampler.polarization(&d);
     let p0 = ctx.p0;
     let mut p = p0;
     acc.power_in += p0;
@@ -435,26 +457,25 @@ fn trace_ray(ctx: &Ctx<'_>, index: u64, acc: &mut ChunkAcc, mut path: Option<&mu
         let t_seg = hit.map_or(t_exit, |h| h.distance_m);
         if let Some(vol) = &ctx.config.volume
             && vol.coefficient_per_m > 0.0
+            && let Some((ta, tb)) = below_top(o.z, d.z, ctx.top, t_seg)
         {
-            let free = free_path_m(vol.coefficient_per_m, &mut rng);
-            if free < t_seg {
-                let x = o + d.into_inner() * free;
-                if x.z <= ctx.top {
-                    let lost = p * (1.0 - vol.albedo);
-                    acc.vapour += lost;
-                    p -= lost;
-                    d = scatter_direction(vol.phase.as_ref(), &d, &mut rng);
-                    o = x;
-                    pol = RayPolarization::Unpolarized;
-                    acc.scatterings += 1;
-                    scatterings += 1;
-                    record(&mut path, o, p);
-                    if p < cutoff || p == 0.0 || scatterings >= term.max_scattering_events {
-                        acc.truncated += p;
-                        break RayFate::Truncated;
-                    }
-                    continue;
+            let t_event = ta + free_path_m(vol.coefficient_per_m, &mut rng);
+            if t_event < tb {
+                let x = o + d.into_inner() * t_event;
+                let lost = p * (1.0 - vol.albedo);
+                acc.vapour += lost;
+                p -= lost;
+                d = scatter_direction(vol.phase.as_ref(), &d, &mut rng);
+                o = x;
+                pol = RayPolarization::Unpolarized;
+                acc.scatterings += 1;
+                scatterings += 1;
+                record(&mut path, o, p);
+                if p < cutoff || p == 0.0 || scatterings >= term.max_scattering_events {
+                    acc.truncated += p;
+                    break RayFate::Truncated;
                 }
+                continue;
             }
         }
         let Some(h) = hit else {
