@@ -1,0 +1,252 @@
+//! Cell-linked-list neighbour search with a Verlet skin.
+//!
+//! Particles are binned into cubic cells of edge ≥ r_c + skin and sorted by cell
+//! with a counting sort (no hash map). Each particle's list holds every other
+//! particle within r_c + skin (minimum image on periodic axes), sorted by index
+//! so that sums run in the same order whenever the lists are rebuilt (restarts
+//! are bit-identical). Lists are rebuilt when some particle has moved more than
+//! skin/2 since the last build; the per-particle vectors keep their capacity, so
+//! steady-state updates do not allocate.
+
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+use crate::domain::Domain;
+
+/// Neighbour lists over a particle set (see the module docs).
+#[derive(Clone, Debug, Default)]
+pub struct NeighbourSearch {
+    skin_m: f64,
+    cutoff_m: f64,
+    origin: Vector3<f64>,
+    cell_size: Vector3<f64>,
+    n_cells: [usize; 3],
+    cell_of: Vec<u32>,
+    cell_start: Vec<u32>,
+    sorted: Vec<u32>,
+    cursor: Vec<u32>,
+    lists: Vec<Vec<u32>>,
+    reference: Vec<Vector3<f64>>,
+    valid: bool,
+    rebuilds: u64,
+}
+
+impl NeighbourSearch {
+    /// A search with the given skin in m (0 rebuilds every step).
+    pub fn new(skin_m: f64) -> Self {
+        NeighbourSearch { skin_m, ..Default::default() }
+    }
+
+    /// The skin in m.
+    pub fn skin_m(&self) -> f64 {
+        self.skin_m
+    }
+
+    /// How many times the lists were rebuilt.
+    pub fn rebuild_count(&self) -> u64 {
+        self.rebuilds
+    }
+
+    /// Forces a rebuild on the next [`update`](Self::update) (call after adding
+    /// or removing particles).
+    pub fn invalidate(&mut self) {
+        self.valid = false;
+    }
+
+    /// Neighbours of particle `i` (indices, excluding `i`), a superset of those
+    /// within the cutoff passed to [`update`](Self::update).
+    #[inline]
+    pub fn of(&self, i: usize) -> &[u32] {
+        &self.lists[i]
+    }
+
+    /// Positions at the last rebuild (saved in checkpoints).
+    pub fn reference_positions(&self) -> &[Vector3<f64>] {
+        &self.reference
+    }
+
+    /// Brings the lists up to date for interaction radius `cutoff_m`; returns
+    /// whether they were rebuilt.
+    pub fn update(&mut self, domain: &Domain, positions: &[Vector3<f64>], cutoff_m: f64) -> bool {
+        let need = !self.valid || self.reference.len() != positions.len() || cutoff_m > self.cutoff_m || {
+            let half_skin2 = (0.5 * self.skin_m).powi(2);
+            let reference = &self.reference;
+            positions.par_iter().zip(reference.par_iter()).any(|(x, x0)| domain.min_image(x - x0).norm_squared() > half_skin2)
+        };
+        if need {
+            self.rebuild(domain, positions, cutoff_m);
+        }
+        need
+    }
+
+    /// Rebuilds the lists now from `positions`.
+    pub fn rebuild(&mut self, domain: &Domain, positions: &[Vector3<f64>], cutoff_m: f64) {
+        let n = positions.len();
+        self.cutoff_m = cutoff_m;
+        self.rebuilds += 1;
+        self.valid = true;
+        self.reference.clear();
+        self.reference.extend_from_slice(positions);
+        self.lists.resize_with(n, Vec::new);
+        if n == 0 {
+            return;
+        }
+        let reach = cutoff_m + self.skin_m;
+        let dim = domain.dim.as_usize();
+        // Grid bounds: the box on periodic axes, the particle bounding box elsewhere.
+        let mut lo = Vector3::repeat(f64::INFINITY);
+        let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+        for x in positions {
+            lo = lo.inf(x);
+            hi = hi.sup(x);
+        }
+        for a in 0..3 {
+            if a >= dim {
+                self.origin[a] = 0.0;
+                self.n_cells[a] = 1;
+                self.cell_size[a] = f64::INFINITY;
+            } else if domain.periodic[a] {
+                let l = domain.max_m[a] - domain.min_m[a];
+                let nc = ((l / reach).floor() as usize).max(1);
+                self.origin[a] = domain.min_m[a];
+                self.n_cells[a] = nc;
+                self.cell_size[a] = l / nc as f64;
+            } else {
+                let nc = (((hi[a] - lo[a]) / reach).floor() as usize + 1).max(1);
+                self.origin[a] = lo[a];
+                self.n_cells[a] = nc;
+                self.cell_size[a] = reach;
+            }
+        }
+        let (origin, cs, nc) = (self.origin, self.cell_size, self.n_cells);
+        let cell_coord = move |x: &Vector3<f64>| -> [usize; 3] {
+            let mut c = [0usize; 3];
+            for a in 0..3 {
+                if nc[a] > 1 {
+                    let k = ((x[a] - origin[a]) / cs[a]).floor();
+                    c[a] = if k < 0.0 { 0 } else { (k as usize).min(nc[a] - 1) };
+                }
+            }
+            c
+        };
+        let flat = move |c: [usize; 3]| (c[2] * nc[1] + c[1]) * nc[0] + c[0];
+        self.cell_of.resize(n, 0);
+        self.cell_of.par_iter_mut().zip(positions.par_iter()).for_each(|(c, x)| *c = flat(cell_coord(x)) as u32);
+        // Counting sort by cell.
+        let total = nc[0] * nc[1] * nc[2];
+        self.cell_start.clear();
+        self.cell_start.resize(total + 1, 0);
+        for &c in &self.cell_of {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for k in 0..total {
+            self.cell_start[k + 1] += self.cell_start[k];
+        }
+        self.sorted.resize(n, 0);
+        {
+            // Scatter using a running cursor per cell (reuse `cell_start` shifted).
+            self.cursor.clear();
+            self.cursor.extend_from_slice(&self.cell_start[..total]);
+            for (i, &c) in self.cell_of.iter().enumerate() {
+                let slot = &mut self.cursor[c as usize];
+                self.sorted[*slot as usize] = i as u32;
+                *slot += 1;
+            }
+        }
+        let reach2 = reach * reach;
+        let (cell_start, sorted) = (&self.cell_start, &self.sorted);
+        let periodic = domain.periodic;
+        self.lists.par_iter_mut().enumerate().for_each(|(i, list)| {
+            list.clear();
+            let xi = positions[i];
+            let c = cell_coord(&xi);
+            let mut cells = [0usize; 27];
+            let mut n_found = 0;
+            let range = |a: usize| -> (i64, i64) { if nc[a] == 1 { (0, 0) } else { (-1, 1) } };
+            let (rx, ry, rz) = (range(0), range(1), range(2));
+            for dz in rz.0..=rz.1 {
+                for dy in ry.0..=ry.1 {
+                    for dx in rx.0..=rx.1 {
+                        let d = [dx, dy, dz];
+                        let mut cc = [0usize; 3];
+                        let mut ok = true;
+                        for a in 0..3 {
+                            let k = c[a] as i64 + d[a];
+                            let m = nc[a] as i64;
+                            if k < 0 || k >= m {
+                                if periodic[a] {
+                                    cc[a] = k.rem_euclid(m) as usize;
+                                } else {
+                                    ok = false;
+                                }
+                            } else {
+                                cc[a] = k as usize;
+                            }
+                        }
+                        if ok {
+                            let f = flat(cc);
+                            if !cells[..n_found].contains(&f) {
+                                cells[n_found] = f;
+                                n_found += 1;
+                            }
+                        }
+                    }
+                }
+            }
+            for &cell in &cells[..n_found] {
+                for &j in &sorted[cell_start[cell] as usize..cell_start[cell + 1] as usize] {
+                    if j as usize != i && domain.min_image(xi - positions[j as usize]).norm_squared() < reach2 {
+                        list.push(j);
+                    }
+                }
+            }
+            list.sort_unstable();
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::Dimension;
+
+    fn brute(domain: &Domain, x: &[Vector3<f64>], r: f64) -> Vec<Vec<u32>> {
+        (0..x.len())
+            .map(|i| (0..x.len()).filter(|&j| j != i && domain.min_image(x[i] - x[j]).norm() < r).map(|j| j as u32).collect())
+            .collect()
+    }
+
+    #[test]
+    #[allow(clippy::needless_range_loop)]
+    fn matches_brute_force_with_and_without_periodic_axes() {
+        // Deterministic pseudo-random points (LCG) in a 3D box.
+        let mut s = 12345u64;
+        let mut rnd = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let x: Vec<Vector3<f64>> = (0..600).map(|_| Vector3::new(rnd(), rnd() * 0.5, rnd() * 0.3)).collect();
+        for periodic in [[false; 3], [true, false, true]] {
+            let domain = Domain { dim: Dimension::Three, min_m: Vector3::zeros(), max_m: Vector3::new(1.0, 0.5, 0.3), periodic };
+            let mut ns = NeighbourSearch::new(0.0);
+            ns.update(&domain, &x, 0.09);
+            let b = brute(&domain, &x, 0.09);
+            for i in 0..x.len() {
+                assert_eq!(ns.of(i), &b[i][..], "particle {i}, periodic {periodic:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn skin_delays_rebuild_until_half_skin_is_exceeded() {
+        let domain = Domain::new(Dimension::Two, Vector3::zeros(), Vector3::new(1.0, 1.0, 0.0));
+        let mut x: Vec<Vector3<f64>> = (0..100).map(|k| Vector3::new((k % 10) as f64 * 0.1, (k / 10) as f64 * 0.1, 0.0)).collect();
+        let mut ns = NeighbourSearch::new(0.02);
+        assert!(ns.update(&domain, &x, 0.15));
+        x[5].x += 0.009;
+        assert!(!ns.update(&domain, &x, 0.15));
+        x[5].x += 0.002;
+        assert!(ns.update(&domain, &x, 0.15));
+        assert_eq!(ns.rebuild_count(), 2);
+    }
+}

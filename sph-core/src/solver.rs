@@ -1,0 +1,896 @@
+//! The WCSPH solver with heat conduction and enthalpy-method phase change.
+
+use std::sync::Arc;
+
+use materials::MaterialModel;
+use nalgebra::Vector3;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::config::{DensityDiffusion, SolverConfig};
+use crate::geometry::{Shape, ShapeOp, lattice_points};
+use crate::kernel::Kernel;
+use crate::neighbours::NeighbourSearch;
+use crate::particles::{ParticleFlags, ParticleInit, Particles, Phase};
+use crate::source::{Force, HeatSource, StepContext};
+use crate::surface::detect_surface;
+use crate::tait_eos::TaitEos;
+
+/// A material as used by the solver: the property model and its equation of state.
+#[derive(Clone, Debug)]
+pub struct MaterialSlot {
+    /// Properties (ρ(T), λ(T), c_p(T), μ(T), h(T), T(h), ...).
+    pub model: Arc<dyn MaterialModel>,
+    /// Tait equation of state.
+    pub eos: TaitEos,
+}
+
+impl MaterialSlot {
+    /// Reference density ρ₀(T) in kg/m³.
+    #[inline]
+    pub fn reference_density_kg_m3(&self, t_k: f64) -> f64 {
+        self.eos.reference_density_kg_m3.unwrap_or_else(|| self.model.density_kg_m3(t_k))
+    }
+}
+
+/// Which limit set the time step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TimeStepLimit {
+    /// Δt = C_cfl h / (c₀ + |v|max).
+    Cfl,
+    /// Δt = C_ν h² / ν_max.
+    Viscous,
+    /// Δt = C_α h² / α_max, α = λ/(ρ c_p).
+    Conduction,
+    /// Δt = C_f √(h/|a|max).
+    BodyForce,
+    /// The configured `max_dt_s`.
+    Maximum,
+    /// A [`Force`]'s own limit.
+    Extension,
+}
+
+impl std::fmt::Display for TimeStepLimit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            TimeStepLimit::Cfl => "cfl",
+            TimeStepLimit::Viscous => "viscous",
+            TimeStepLimit::Conduction => "conduction",
+            TimeStepLimit::BodyForce => "body-force",
+            TimeStepLimit::Maximum => "max-dt",
+            TimeStepLimit::Extension => "extension",
+        })
+    }
+}
+
+/// What one [`Solver::step`] did.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StepInfo {
+    /// Step size in s.
+    pub dt_s: f64,
+    /// The active limit.
+    pub limit: TimeStepLimit,
+    /// Time after the step in s.
+    pub time_s: f64,
+    /// Steps done so far.
+    pub step: u64,
+    /// Whether the neighbour lists were rebuilt.
+    pub rebuilt_neighbours: bool,
+    /// Power deposited by the heat sources in W.
+    pub heat_power_w: f64,
+}
+
+/// Why a step failed. The particle state is the one before the failing step
+/// only for [`StepError::TimeStepCollapsed`]; otherwise keep your last snapshot.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum StepError {
+    /// A particle's state became NaN or infinite.
+    #[error("particle {id}: {quantity} is not finite (numerical instability: reduce the time step numbers or the particle spacing)")]
+    NotFinite {
+        /// Particle id.
+        id: u64,
+        /// Which quantity.
+        quantity: &'static str,
+    },
+    /// A particle left the box along a non-periodic axis.
+    #[error("particle {id} left the domain at ({x}, {y}, {z}) m")]
+    ParticleLeftDomain {
+        /// Particle id.
+        id: u64,
+        /// x in m.
+        x: f64,
+        /// y in m.
+        y: f64,
+        /// z in m.
+        z: f64,
+    },
+    /// The time step fell below 1e-15 s or is not finite.
+    #[error("time step collapsed to {dt_s} s (limit {limit})")]
+    TimeStepCollapsed {
+        /// The step.
+        dt_s: f64,
+        /// Its limit.
+        limit: TimeStepLimit,
+    },
+}
+
+/// Why a solver or block could not be set up.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SetupError {
+    /// A parameter is out of range.
+    #[error("{field}: {problem}")]
+    Invalid {
+        /// Which parameter.
+        field: String,
+        /// What is wrong.
+        problem: String,
+    },
+}
+
+fn invalid(field: &str, problem: impl Into<String>) -> SetupError {
+    SetupError::Invalid { field: field.into(), problem: problem.into() }
+}
+
+/// A block of particles on the lattice (see [`Solver::add_block`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BlockSpec {
+    /// Index into the material table.
+    pub material: u16,
+    /// Shapes applied in order.
+    pub shapes: Vec<(ShapeOp, Shape)>,
+    /// Initial temperature in K.
+    pub temperature_k: f64,
+    /// Initial velocity in m/s.
+    pub velocity_m_s: Vector3<f64>,
+    /// Wall (boundary) particles.
+    pub wall: bool,
+    /// Hold the temperature fixed (fixed-temperature thermal boundary).
+    pub fixed_temperature: bool,
+}
+
+/// Global quantities (sequential sums: identical for any thread count).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Diagnostics {
+    /// Time in s.
+    pub time_s: f64,
+    /// Σ ½ m v² in J (non-wall particles).
+    pub kinetic_energy_j: f64,
+    /// Σ m h in J (non-wall).
+    pub enthalpy_j: f64,
+    /// Σ m in kg (non-wall).
+    pub mass_kg: f64,
+    /// Largest temperature in K (non-wall).
+    pub max_temperature_k: f64,
+    /// Σ f_l m/ρ in m³.
+    pub melt_volume_m3: f64,
+    /// Number of particles (walls included).
+    pub particles: usize,
+    /// Energy deposited by the heat sources so far in J.
+    pub heat_input_j: f64,
+}
+
+#[derive(Clone, Debug, Default)]
+struct Workspace {
+    acc: Vec<Vector3<f64>>,
+    drho: Vec<f64>,
+    dh: Vec<f64>,
+    lambda: Vec<f64>,
+    mu: Vec<f64>,
+    rho0: Vec<f64>,
+    alpha: Vec<f64>,
+    ghost_v: Vec<Vector3<f64>>,
+    ghost_t: Vec<f64>,
+    wall_p: Vec<f64>,
+    wall_rho: Vec<f64>,
+}
+
+impl Workspace {
+    fn resize(&mut self, n: usize) {
+        self.acc.resize(n, Vector3::zeros());
+        self.drho.resize(n, 0.0);
+        self.dh.resize(n, 0.0);
+        self.lambda.resize(n, 0.0);
+        self.mu.resize(n, 0.0);
+        self.rho0.resize(n, 0.0);
+        self.alpha.resize(n, 0.0);
+        self.ghost_v.resize(n, Vector3::zeros());
+        self.ghost_t.resize(n, 0.0);
+        self.wall_p.resize(n, 0.0);
+        self.wall_rho.resize(n, 0.0);
+    }
+}
+
+/// Weakly-compressible SPH solver (see the crate docs for the equations),
+/// generic over the kernel for static dispatch in the hot loops.
+pub struct Solver<K: Kernel> {
+    kernel: K,
+    config: SolverConfig,
+    materials: Vec<MaterialSlot>,
+    particles: Particles,
+    neighbours: NeighbourSearch,
+    forces: Vec<Box<dyn Force<K>>>,
+    heat_sources: Vec<Box<dyn HeatSource<K>>>,
+    dx_m: f64,
+    h_m: f64,
+    time_s: f64,
+    step: u64,
+    heat_input_j: f64,
+    ws: Workspace,
+    neighbour_time_s: f64,
+}
+
+/// Interaction between particles i and j evaluated at the mean smoothing length.
+#[inline]
+fn pair<K: Kernel>(
+    kernel: &K,
+    cfg: &SolverConfig,
+    xi: &Vector3<f64>,
+    xj: &Vector3<f64>,
+    hi: f64,
+    hj: f64,
+) -> Option<(Vector3<f64>, f64, f64, f64)> {
+    let r = if cfg.domain.any_periodic() { cfg.domain.min_image(xi - xj) } else { xi - xj };
+    let h = 0.5 * (hi + hj);
+    let r2 = r.norm_squared();
+    let rc = kernel.support_radius(h);
+    if r2 >= rc * rc || r2 == 0.0 {
+        return None;
+    }
+    let rn = r2.sqrt();
+    Some((r, r2, kernel.gradient_factor(rn, h, cfg.domain.dim), h))
+}
+
+impl<K: Kernel> Solver<K> {
+    /// A solver with no particles. `particle_spacing_m` is the lattice spacing dx,
+    /// `smoothing_ratio` h/dx (1.2–1.5 for the built-in kernels with κ = 2).
+    pub fn new(
+        kernel: K,
+        config: SolverConfig,
+        materials: Vec<MaterialSlot>,
+        particle_spacing_m: f64,
+        smoothing_ratio: f64,
+    ) -> Result<Self, SetupError> {
+        if !(particle_spacing_m.is_finite() && particle_spacing_m > 0.0) {
+            return Err(invalid("particle_spacing_m", format!("must be positive, got {particle_spacing_m}")));
+        }
+        if !(0.8..=3.0).contains(&smoothing_ratio) {
+            return Err(invalid("smoothing_ratio", format!("h/dx must be in [0.8, 3], got {smoothing_ratio}")));
+        }
+        if materials.is_empty() {
+            return Err(invalid("materials", "at least one material is needed"));
+        }
+        for (k, m) in materials.iter().enumerate() {
+            if !(m.eos.sound_speed_m_s > 0.0 && m.eos.gamma >= 1.0) {
+                return Err(invalid(&format!("materials[{k}].eos"), "sound speed must be > 0 and γ ≥ 1"));
+            }
+        }
+        let d = &config.domain;
+        for a in 0..d.dim.as_usize() {
+            if d.max_m[a].is_nan() || d.min_m[a].is_nan() || d.max_m[a] <= d.min_m[a] {
+                return Err(invalid("domain", format!("max must exceed min on axis {a}")));
+            }
+        }
+        let ts = &config.time_step;
+        for (name, v) in [("cfl", ts.cfl), ("viscous", ts.viscous), ("conduction", ts.conduction), ("body_force", ts.body_force)] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(invalid(&format!("time_step.{name}"), "must be positive"));
+            }
+        }
+        let h_m = smoothing_ratio * particle_spacing_m;
+        Ok(Solver {
+            neighbours: NeighbourSearch::new(config.neighbour_skin * h_m),
+            kernel,
+            config,
+            materials,
+            particles: Particles::default(),
+            forces: Vec::new(),
+            heat_sources: Vec::new(),
+            dx_m: particle_spacing_m,
+            h_m,
+            time_s: 0.0,
+            step: 0,
+            heat_input_j: 0.0,
+            ws: Workspace::default(),
+            neighbour_time_s: 0.0,
+        })
+    }
+
+    /// The kernel.
+    pub fn kernel(&self) -> &K {
+        &self.kernel
+    }
+    /// The configuration.
+    pub fn config(&self) -> &SolverConfig {
+        &self.config
+    }
+    /// Mutable configuration (e.g. `time_step.max_dt_s` to land on output times).
+    pub fn config_mut(&mut self) -> &mut SolverConfig {
+        &mut self.config
+    }
+    /// The material table.
+    pub fn materials(&self) -> &[MaterialSlot] {
+        &self.materials
+    }
+    /// The particles.
+    pub fn particles(&self) -> &Particles {
+        &self.particles
+    }
+    /// Mutable particles (add/remove between steps; the neighbour lists are
+    /// rebuilt on the next step).
+    pub fn particles_mut(&mut self) -> &mut Particles {
+        self.neighbours.invalidate();
+        &mut self.particles
+    }
+    /// The neighbour lists of the last step.
+    pub fn neighbours(&self) -> &NeighbourSearch {
+        &self.neighbours
+    }
+    /// Lattice spacing dx in m.
+    pub fn particle_spacing_m(&self) -> f64 {
+        self.dx_m
+    }
+    /// Default smoothing length h in m.
+    pub fn smoothing_length_m(&self) -> f64 {
+        self.h_m
+    }
+    /// Simulated time in s.
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+    /// Steps done.
+    pub fn step_count(&self) -> u64 {
+        self.step
+    }
+    /// Wall-clock seconds spent in the neighbour search so far.
+    pub fn neighbour_search_time_s(&self) -> f64 {
+        self.neighbour_time_s
+    }
+    /// Restores the clock (checkpoint restart).
+    pub fn set_clock(&mut self, time_s: f64, step: u64, heat_input_j: f64) {
+        self.time_s = time_s;
+        self.step = step;
+        self.heat_input_j = heat_input_j;
+    }
+    /// Energy deposited by heat sources so far in J.
+    pub fn heat_input_j(&self) -> f64 {
+        self.heat_input_j
+    }
+    /// Adds a force term.
+    pub fn add_force(&mut self, f: Box<dyn Force<K>>) {
+        self.forces.push(f);
+    }
+    /// Adds a heat source.
+    pub fn add_heat_source(&mut self, s: Box<dyn HeatSource<K>>) {
+        self.heat_sources.push(s);
+    }
+
+    /// Fills a block on the lattice; returns the number of particles added.
+    /// Mass m = ρ₀(T₀) dx^d, enthalpy h(T₀).
+    pub fn add_block(&mut self, block: &BlockSpec) -> Result<usize, SetupError> {
+        let slot = self
+            .materials
+            .get(block.material as usize)
+            .ok_or_else(|| invalid("block.material", format!("no material with index {}", block.material)))?
+            .clone();
+        if !(block.temperature_k.is_finite() && block.temperature_k > 0.0) {
+            return Err(invalid("block.temperature_k", format!("must be positive, got {}", block.temperature_k)));
+        }
+        for (k, (_, s)) in block.shapes.iter().enumerate() {
+            s.validate().map_err(|e| invalid(&format!("block.shapes[{k}]"), e))?;
+        }
+        let pts = lattice_points(self.config.domain.dim, self.dx_m, &block.shapes);
+        let rho = slot.reference_density_kg_m3(block.temperature_k);
+        let vol = self.dx_m.powi(self.config.domain.dim.as_usize() as i32);
+        let h = slot.model.specific_enthalpy_j_kg(block.temperature_k);
+        let mut flags = ParticleFlags::default();
+        flags.set(ParticleFlags::WALL, block.wall);
+        flags.set(ParticleFlags::FIXED_TEMPERATURE, block.fixed_temperature);
+        for x in &pts {
+            if !self.config.domain.contains(x) {
+                return Err(invalid("block.shapes", format!("particle at ({}, {}, {}) m lies outside the domain", x.x, x.y, x.z)));
+            }
+            self.particles.push(ParticleInit {
+                position: self.config.domain.wrap(*x),
+                velocity: if block.wall { Vector3::zeros() } else { block.velocity_m_s },
+                mass_kg: rho * vol,
+                density_kg_m3: rho,
+                enthalpy_j_kg: h,
+                material: block.material,
+                smoothing_length_m: self.h_m,
+                flags,
+            });
+        }
+        self.neighbours.invalidate();
+        self.update_thermodynamics();
+        Ok(pts.len())
+    }
+
+    /// Recomputes T, f_l, phase (and pressure from the EOS) from h and ρ.
+    pub fn update_thermodynamics(&mut self) {
+        let mats = &self.materials;
+        let fluid = self.config.fluid;
+        let Particles { enthalpy, temperature, liquid_fraction, phase, material, density, pressure, flags, .. } = &mut self.particles;
+        temperature
+            .par_iter_mut()
+            .zip(liquid_fraction.par_iter_mut())
+            .zip(phase.par_iter_mut())
+            .zip(pressure.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (((t, fl), ph), p))| {
+                let slot = &mats[material[i] as usize];
+                let m = &*slot.model;
+                *t = m.temperature_k(enthalpy[i]);
+                *fl = m.liquid_fraction(enthalpy[i]);
+                *ph = Phase::classify(*fl, *t, m.boiling_k());
+                if fluid && !flags[i].has(ParticleFlags::WALL) {
+                    *p = slot.eos.pressure_pa(density[i], slot.reference_density_kg_m3(*t));
+                }
+            });
+    }
+
+    /// Global quantities.
+    pub fn diagnostics(&self) -> Diagnostics {
+        let p = &self.particles;
+        let mut d = Diagnostics { time_s: self.time_s, particles: p.len(), heat_input_j: self.heat_input_j, ..Default::default() };
+        d.max_temperature_k = f64::NEG_INFINITY;
+        for i in 0..p.len() {
+            if p.is_wall(i) {
+                continue;
+            }
+            d.kinetic_energy_j += 0.5 * p.mass[i] * p.velocity[i].norm_squared();
+            d.enthalpy_j += p.mass[i] * p.enthalpy[i];
+            d.mass_kg += p.mass[i];
+            d.max_temperature_k = d.max_temperature_k.max(p.temperature[i]);
+            d.melt_volume_m3 += p.liquid_fraction[i] * p.mass[i] / p.density[i];
+        }
+        if !d.max_temperature_k.is_finite() {
+            d.max_temperature_k = 0.0;
+        }
+        d
+    }
+
+    /// Advances one time step (symplectic Euler: v ← v + Δt a(x, ρ, h);
+    /// ρ ← ρ + Δt ρ̇(x, v_new); x ← x + Δt v_new; h ← h + Δt ḣ(x, h)).
+    pub fn step(&mut self) -> Result<StepInfo, StepError> {
+        let n = self.particles.len();
+        self.ws.resize(n);
+        let cutoff = self.kernel.support_radius(self.particles.smoothing_length.iter().fold(self.h_m, |a, &b| a.max(b)));
+        let t0 = std::time::Instant::now();
+        let rebuilt = self.neighbours.update(&self.config.domain, &self.particles.position, cutoff);
+        self.neighbour_time_s += t0.elapsed().as_secs_f64();
+
+        self.prepare();
+        if self.config.fluid {
+            self.extrapolate_walls();
+        }
+        if self.config.heat {
+            self.wall_temperatures();
+        }
+        let needs_surface = self.config.surface_losses || self.heat_sources.iter().any(|s| s.needs_surface());
+        if needs_surface {
+            detect_surface(&self.kernel, &mut self.particles, &self.neighbours, &self.config.domain, self.config.surface_threshold);
+        }
+        self.rates();
+
+        // Extension terms.
+        let mut heat_power_w = 0.0;
+        let mut extension_dt = f64::INFINITY;
+        {
+            let ctx = StepContext {
+                particles: &self.particles,
+                neighbours: &self.neighbours,
+                kernel: &self.kernel,
+                domain: &self.config.domain,
+                materials: &self.materials,
+                time_s: self.time_s,
+                particle_spacing_m: self.dx_m,
+            };
+            if self.config.fluid {
+                for f in self.forces.iter_mut() {
+                    f.accumulate(&ctx, &mut self.ws.acc);
+                    if let Some(dt) = f.max_time_step_s(&ctx) {
+                        extension_dt = extension_dt.min(dt);
+                    }
+                }
+            }
+            if self.config.heat {
+                for s in self.heat_sources.iter_mut() {
+                    heat_power_w += s.accumulate(&ctx, &mut self.ws.dh);
+                }
+                if self.config.surface_losses {
+                    heat_power_w += surface_losses(&ctx, &mut self.ws.dh);
+                }
+            }
+        }
+
+        let (dt, limit) = self.time_step(extension_dt);
+        if !(dt.is_finite() && dt > 1e-15) {
+            return Err(StepError::TimeStepCollapsed { dt_s: dt, limit });
+        }
+        if self.config.fluid {
+            self.kick(dt);
+            self.continuity();
+        }
+        self.drift(dt);
+        self.update_thermodynamics();
+        self.time_s += dt;
+        self.step += 1;
+        self.heat_input_j += heat_power_w * dt;
+        self.check_state()?;
+        Ok(StepInfo { dt_s: dt, limit, time_s: self.time_s, step: self.step, rebuilt_neighbours: rebuilt, heat_power_w })
+    }
+
+    /// Per-particle properties at the current temperature.
+    fn prepare(&mut self) {
+        let mats = &self.materials;
+        let p = &self.particles;
+        let ws = &mut self.ws;
+        ws.lambda.par_iter_mut().zip(ws.mu.par_iter_mut()).zip(ws.rho0.par_iter_mut()).zip(ws.alpha.par_iter_mut()).enumerate().for_each(
+            |(i, (((l, mu), rho0), alpha))| {
+                let slot = &mats[p.material[i] as usize];
+                let t = p.temperature[i];
+                *l = slot.model.thermal_conductivity_w_m_k(t);
+                *mu = slot.model.dynamic_viscosity_pa_s(t);
+                *rho0 = slot.reference_density_kg_m3(t);
+                *alpha = *l / (p.density[i] * slot.model.specific_heat_j_kg_k(t));
+            },
+        );
+    }
+
+    /// Temperatures seen by conduction: T itself, except on fixed-temperature
+    /// walls, which take the antisymmetric ghost value 2T_w − T̃ (T̃ the Shepard
+    /// average of the neighbouring material particles), so that T = T_w holds on
+    /// the wall surface rather than at the wall particles (the thermal analogue
+    /// of the Adami no-slip velocity; it raises the erf benchmark from first to
+    /// second order).
+    fn wall_temperatures(&mut self) {
+        let kernel = &self.kernel;
+        let cfg = &self.config;
+        let p = &self.particles;
+        let nb = &self.neighbours;
+        let dim = cfg.domain.dim;
+        self.ws.ghost_t.par_iter_mut().enumerate().for_each(|(w, gt)| {
+            let tw = p.temperature[w];
+            *gt = tw;
+            if !p.flags[w].has(ParticleFlags::WALL | ParticleFlags::FIXED_TEMPERATURE) {
+                return;
+            }
+            let (mut sw, mut st) = (0.0, 0.0);
+            for &f in nb.of(w) {
+                let f = f as usize;
+                if p.is_wall(f) {
+                    continue;
+                }
+                let r = cfg.domain.min_image(p.position[w] - p.position[f]);
+                let h = 0.5 * (p.smoothing_length[w] + p.smoothing_length[f]);
+                let rn = r.norm();
+                if rn < kernel.support_radius(h) {
+                    let wk = kernel.w(rn, h, dim);
+                    sw += wk;
+                    st += p.temperature[f] * wk;
+                }
+            }
+            if sw > 0.0 {
+                *gt = 2.0 * tw - st / sw;
+            }
+        });
+    }
+
+    /// Adami et al. (2012) wall pressure, density and ghost velocity.
+    fn extrapolate_walls(&mut self) {
+        let kernel = &self.kernel;
+        let cfg = &self.config;
+        let mats = &self.materials;
+        let p = &self.particles;
+        let nb = &self.neighbours;
+        let g = cfg.gravity_m_s2;
+        let dim = cfg.domain.dim;
+        let ws = &mut self.ws;
+        ws.wall_p.par_iter_mut().zip(ws.wall_rho.par_iter_mut()).zip(ws.ghost_v.par_iter_mut()).enumerate().for_each(
+            |(w, ((pw, rw), gv))| {
+                if !p.is_wall(w) {
+                    return;
+                }
+                let (mut sw, mut sp, mut sr, mut sv) = (0.0, 0.0, Vector3::zeros(), Vector3::zeros());
+                for &f in nb.of(w) {
+                    let f = f as usize;
+                    if p.is_wall(f) {
+                        continue;
+                    }
+                    let r = cfg.domain.min_image(p.position[w] - p.position[f]);
+                    let h = 0.5 * (p.smoothing_length[w] + p.smoothing_length[f]);
+                    let rn = r.norm();
+                    if rn >= kernel.support_radius(h) {
+                        continue;
+                    }
+                    let wk = kernel.w(rn, h, dim);
+                    sw += wk;
+                    sp += p.pressure[f] * wk;
+                    sr += r * (p.density[f] * wk);
+                    sv += p.velocity[f] * wk;
+                }
+                let slot = &mats[p.material[w] as usize];
+                let rho0 = slot.reference_density_kg_m3(p.temperature[w]);
+                if sw > 0.0 {
+                    *pw = (sp + g.dot(&sr)) / sw;
+                    *rw = slot.eos.density_kg_m3(*pw, rho0);
+                    *gv = p.velocity[w] * 2.0 - sv / sw;
+                } else {
+                    *pw = 0.0;
+                    *rw = rho0;
+                    *gv = Vector3::zeros();
+                }
+            },
+        );
+        let Particles { pressure, density, flags, .. } = &mut self.particles;
+        for i in 0..flags.len() {
+            if flags[i].has(ParticleFlags::WALL) {
+                pressure[i] = ws.wall_p[i];
+                density[i] = ws.wall_rho[i];
+            }
+        }
+    }
+
+    /// Momentum (pressure, Morris viscosity, gravity) and energy
+    /// (Cleary–Monaghan conduction) rates at the start of the step.
+    fn rates(&mut self) {
+        let kernel = &self.kernel;
+        let cfg = &self.config;
+        let p = &self.particles;
+        let nb = &self.neighbours;
+        let Workspace { acc, dh, lambda, mu, ghost_v, ghost_t, .. } = &mut self.ws;
+        let (lambda, mu, ghost_v, ghost_t) = (&*lambda, &*mu, &*ghost_v, &*ghost_t);
+        let (fluid, heat, viscosity) = (cfg.fluid, cfg.heat, cfg.viscosity);
+        let eta_factor = cfg.eta_squared_factor;
+        let g = cfg.gravity_m_s2;
+        acc.par_iter_mut().zip(dh.par_iter_mut()).enumerate().for_each(|(i, (a_out, dh_out))| {
+            *a_out = Vector3::zeros();
+            *dh_out = 0.0;
+            let fi = p.flags[i];
+            if fi.has(ParticleFlags::WALL) {
+                return;
+            }
+            let xi = p.position[i];
+            let vi = p.velocity[i];
+            let (rho_i, p_i, hi) = (p.density[i], p.pressure[i], p.smoothing_length[i]);
+            let held = p.phase[i] == Phase::Solid || fi.has(ParticleFlags::FROZEN);
+            let do_heat = heat && !fi.has(ParticleFlags::FIXED_TEMPERATURE);
+            let pr_i = p_i / (rho_i * rho_i);
+            let (t_i, l_i, mu_i) = (p.temperature[i], lambda[i], mu[i]);
+            let mut a = Vector3::zeros();
+            let mut dh_sum = 0.0;
+            for &j in nb.of(i) {
+                let j = j as usize;
+                let Some((r, r2, fgrad, h)) = pair(kernel, cfg, &xi, &p.position[j], hi, p.smoothing_length[j]) else {
+                    continue;
+                };
+                let wall_j = p.flags[j].has(ParticleFlags::WALL);
+                let (m_j, rho_j) = (p.mass[j], p.density[j]);
+                let eta2 = eta_factor * h * h;
+                if fluid {
+                    let grad = r * fgrad;
+                    let vij = vi - p.velocity[j];
+                    if !held {
+                        a -= grad * (m_j * (pr_i + p.pressure[j] / (rho_j * rho_j)));
+                        if viscosity {
+                            let vv = if wall_j { vi - ghost_v[j] } else { vij };
+                            a += vv * (m_j * (mu_i + mu[j]) * fgrad * r2 / (rho_i * rho_j * (r2 + eta2)));
+                        }
+                    }
+                }
+                if do_heat && (!wall_j || p.flags[j].has(ParticleFlags::FIXED_TEMPERATURE)) {
+                    let l_j = lambda[j];
+                    let kij = 4.0 * l_i * l_j / (l_i + l_j);
+                    dh_sum += m_j / rho_j * kij * (t_i - ghost_t[j]) * fgrad * r2 / (r2 + eta2);
+                }
+            }
+            if fluid && !held {
+                *a_out = a + g;
+            }
+            if do_heat {
+                *dh_out = dh_sum / rho_i;
+            }
+        });
+    }
+
+    /// Continuity with δ-SPH at the old positions and the new velocities
+    /// (this makes the ρ–v update symplectic Euler; with the old velocities the
+    /// acoustic modes of the explicit scheme grow).
+    fn continuity(&mut self) {
+        let kernel = &self.kernel;
+        let cfg = &self.config;
+        let mats = &self.materials;
+        let p = &self.particles;
+        let nb = &self.neighbours;
+        let Workspace { drho, rho0, .. } = &mut self.ws;
+        let rho0 = &*rho0;
+        let g = cfg.gravity_m_s2;
+        let (delta, fourtakas) = match cfg.density_diffusion {
+            DensityDiffusion::None => (0.0, false),
+            DensityDiffusion::MolteniColagrossi { delta } => (delta, false),
+            DensityDiffusion::Fourtakas { delta } => (delta, true),
+        };
+        drho.par_iter_mut().enumerate().for_each(|(i, drho_out)| {
+            *drho_out = 0.0;
+            if p.flags[i].has(ParticleFlags::WALL) {
+                return;
+            }
+            let xi = p.position[i];
+            let vi = p.velocity[i];
+            let (rho_i, hi) = (p.density[i], p.smoothing_length[i]);
+            let slot = &mats[p.material[i] as usize];
+            let (c0, gamma) = (slot.eos.sound_speed_m_s, slot.eos.gamma);
+            let b_i = rho0[i] * c0 * c0 / gamma;
+            let mut drho_sum = 0.0;
+            let mut diff_sum = 0.0;
+            for &j in nb.of(i) {
+                let j = j as usize;
+                let Some((r, _r2, fgrad, _h)) = pair(kernel, cfg, &xi, &p.position[j], hi, p.smoothing_length[j]) else {
+                    continue;
+                };
+                let (m_j, rho_j) = (p.mass[j], p.density[j]);
+                let v_j = m_j / rho_j;
+                drho_sum += v_j * (vi - p.velocity[j]).dot(&r) * fgrad;
+                if delta > 0.0 && !p.flags[j].has(ParticleFlags::WALL) {
+                    let mut drho_ji = rho_j - rho_i;
+                    if fourtakas {
+                        // ρ^H_ji = ρ₀[(1 + ρ₀ g·r_ji / B)^(1/γ) − 1] with r_ji = −r.
+                        let x = -rho0[i] * g.dot(&r) / b_i;
+                        drho_ji -= rho0[i] * ((1.0 + x).max(1e-12).powf(1.0 / gamma) - 1.0);
+                    }
+                    // ψ_ij (r_ji·∇_iW)/r² V_j with r_ji·∇_iW = −F r².
+                    diff_sum += 2.0 * drho_ji * (-fgrad) * v_j;
+                }
+            }
+            *drho_out = rho_i * drho_sum + delta * hi * c0 * diff_sum;
+        });
+    }
+
+    fn time_step(&self, extension_dt: f64) -> (f64, TimeStepLimit) {
+        let p = &self.particles;
+        let cfg = &self.config;
+        let ts = &cfg.time_step;
+        let mut best = (f64::INFINITY, TimeStepLimit::Maximum);
+        let mut consider = |dt: f64, l: TimeStepLimit| {
+            if dt < best.0 {
+                best = (dt, l);
+            }
+        };
+        let (mut h_min, mut v_max, mut a_max, mut nu_max, mut alpha_max, mut c_max) =
+            (f64::INFINITY, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        for i in 0..p.len() {
+            let f = p.flags[i];
+            if f.has(ParticleFlags::WALL) {
+                continue;
+            }
+            h_min = h_min.min(p.smoothing_length[i]);
+            if cfg.heat && !f.has(ParticleFlags::FIXED_TEMPERATURE) {
+                alpha_max = alpha_max.max(self.ws.alpha[i]);
+            }
+            if cfg.fluid {
+                c_max = c_max.max(self.materials[p.material[i] as usize].eos.sound_speed_m_s);
+                let moving = p.phase[i] != Phase::Solid && !f.has(ParticleFlags::FROZEN);
+                if moving {
+                    v_max = v_max.max(p.velocity[i].norm());
+                    a_max = a_max.max(self.ws.acc[i].norm());
+                    if cfg.viscosity {
+                        nu_max = nu_max.max(self.ws.mu[i] / p.density[i]);
+                    }
+                }
+            }
+        }
+        if !h_min.is_finite() {
+            h_min = self.h_m;
+        }
+        if cfg.fluid {
+            consider(ts.cfl * h_min / (c_max + v_max), TimeStepLimit::Cfl);
+            if nu_max > 0.0 {
+                consider(ts.viscous * h_min * h_min / nu_max, TimeStepLimit::Viscous);
+            }
+            if a_max > 0.0 {
+                consider(ts.body_force * (h_min / a_max).sqrt(), TimeStepLimit::BodyForce);
+            }
+        }
+        if cfg.heat && alpha_max > 0.0 {
+            consider(ts.conduction * h_min * h_min / alpha_max, TimeStepLimit::Conduction);
+        }
+        consider(extension_dt, TimeStepLimit::Extension);
+        if let Some(m) = ts.max_dt_s {
+            consider(m, TimeStepLimit::Maximum);
+        }
+        best
+    }
+
+    /// v ← v + Δt a (held particles stopped, implicit mushy drag).
+    fn kick(&mut self, dt: f64) {
+        let c_drag = self.config.mushy_drag_1_s;
+        let acc = &self.ws.acc;
+        let Particles { velocity, flags, phase, liquid_fraction, .. } = &mut self.particles;
+        let (flags, phase, liquid_fraction) = (&*flags, &*phase, &*liquid_fraction);
+        velocity.par_iter_mut().enumerate().for_each(|(i, v)| {
+            let f = flags[i];
+            if f.has(ParticleFlags::WALL) {
+                return;
+            }
+            if phase[i] == Phase::Solid || f.has(ParticleFlags::FROZEN) {
+                *v = Vector3::zeros();
+            } else {
+                *v += acc[i] * dt;
+                if phase[i] == Phase::Mushy {
+                    let fl = liquid_fraction[i];
+                    let k = c_drag * (1.0 - fl) * (1.0 - fl) / (fl * fl * fl + 1e-3);
+                    *v /= 1.0 + dt * k;
+                }
+            }
+        });
+    }
+
+    /// x ← x + Δt v, ρ ← ρ + Δt ρ̇, h ← h + Δt ḣ.
+    fn drift(&mut self, dt: f64) {
+        let cfg = &self.config;
+        let Workspace { drho, dh, .. } = &self.ws;
+        let Particles { position, velocity, density, enthalpy, flags, .. } = &mut self.particles;
+        let (flags, velocity) = (&*flags, &*velocity);
+        let domain = &cfg.domain;
+        let (fluid, heat) = (cfg.fluid, cfg.heat);
+        position.par_iter_mut().zip(density.par_iter_mut()).zip(enthalpy.par_iter_mut()).enumerate().for_each(|(i, ((x, rho), h))| {
+            let f = flags[i];
+            if f.has(ParticleFlags::WALL) {
+                return;
+            }
+            if fluid {
+                *x = domain.wrap(*x + velocity[i] * dt);
+                *rho += drho[i] * dt;
+            }
+            if heat && !f.has(ParticleFlags::FIXED_TEMPERATURE) {
+                *h += dh[i] * dt;
+            }
+        });
+    }
+
+    fn check_state(&self) -> Result<(), StepError> {
+        let p = &self.particles;
+        let domain = &self.config.domain;
+        let bad = (0..p.len()).into_par_iter().position_first(|i| {
+            !(p.position[i].iter().all(|c| c.is_finite())
+                && p.velocity[i].iter().all(|c| c.is_finite())
+                && p.density[i].is_finite()
+                && p.enthalpy[i].is_finite()
+                && domain.contains(&p.position[i]))
+        });
+        if let Some(i) = bad {
+            let id = p.id[i];
+            let x = p.position[i];
+            let quantity = if !x.iter().all(|c| c.is_finite()) {
+                "position"
+            } else if !p.velocity[i].iter().all(|c| c.is_finite()) {
+                "velocity"
+            } else if !p.density[i].is_finite() {
+                "density"
+            } else if !p.enthalpy[i].is_finite() {
+                "enthalpy"
+            } else {
+                return Err(StepError::ParticleLeftDomain { id, x: x.x, y: x.y, z: x.z });
+            };
+            return Err(StepError::NotFinite { id, quantity });
+        }
+        Ok(())
+    }
+}
+
+/// Evaporation heat loss −j(T) L_v · dx^(d−1) / m on surface particles; returns the (negative) power.
+#[allow(clippy::needless_range_loop)]
+fn surface_losses<K: Kernel>(ctx: &StepContext<'_, K>, dh_dt: &mut [f64]) -> f64 {
+    let p = ctx.particles;
+    let area = ctx.particle_spacing_m.powi(ctx.dim().as_usize() as i32 - 1);
+    let mut total = 0.0;
+    for i in 0..p.len() {
+        if p.flags[i].has(ParticleFlags::SURFACE) {
+            let q = ctx.materials[p.material[i] as usize].model.evaporation_heat_flux_w_m2(p.temperature[i]) * area;
+            dh_dt[i] -= q / p.mass[i];
+            total -= q;
+        }
+    }
+    total
+}

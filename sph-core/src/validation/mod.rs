@@ -1,0 +1,168 @@
+//! Validation benchmarks against analytic solutions (formulas in
+//! `shared/reference/validation.md`). Each benchmark is a serde struct that a
+//! shipped TOML file (`cases/validation/*.toml`) deserialises into, and a
+//! function that runs it and returns the measured error beside its tolerance.
+//! `cargo test` runs small versions ([`ValidationCase::fast`]); `weld-app validate`
+//! runs the full-size TOML cases.
+//!
+//! ```no_run
+//! use sph_core::validation::{ValidationCase, run_case};
+//! use sph_core::kernel::WendlandC2;
+//! let case = ValidationCase::load("cases/validation/stefan.toml".as_ref()).unwrap();
+//! let result = run_case(&case, &WendlandC2).unwrap();
+//! println!("{}: error {} (tolerance {})", result.name, result.error, result.tolerance);
+//! ```
+
+mod conduction;
+mod constant_material;
+mod hydrostatic;
+mod math;
+mod poiseuille;
+mod stefan;
+
+pub use conduction::{ConductionErf1d, GaussianPulse3d};
+pub use constant_material::ConstantMaterial;
+pub use hydrostatic::HydrostaticColumn;
+pub use math::{erf, erfc, stefan_lambda};
+pub use poiseuille::PoiseuilleStartup;
+pub use stefan::StefanOnePhase;
+
+use serde::{Deserialize, Serialize};
+
+use crate::kernel::Kernel;
+use crate::solver::{SetupError, StepError};
+
+/// Result of one benchmark run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ValidationResult {
+    /// Benchmark name.
+    pub name: String,
+    /// Measured error (relative; the norm is stated in `norm`).
+    pub error: f64,
+    /// Tolerance from the issue.
+    pub tolerance: f64,
+    /// error ≤ tolerance.
+    pub passed: bool,
+    /// How the error is measured.
+    pub norm: String,
+    /// Further measured numbers (e.g. the convergence order, errors per resolution).
+    pub details: Vec<(String, f64)>,
+}
+
+impl ValidationResult {
+    fn new(name: &str, error: f64, tolerance: f64, norm: &str, details: Vec<(String, f64)>) -> Self {
+        ValidationResult {
+            name: name.into(),
+            error,
+            tolerance,
+            passed: error.is_finite() && error <= tolerance,
+            norm: norm.into(),
+            details,
+        }
+    }
+}
+
+/// A benchmark file that could not be read or parsed.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("{}: {message}", path.display())]
+pub struct CaseFileError {
+    /// The file.
+    pub path: std::path::PathBuf,
+    /// What is wrong (from the TOML parser: line, column, field).
+    pub message: String,
+}
+
+/// Why a benchmark could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum ValidationError {
+    /// A benchmark parameter is out of range.
+    #[error("{field}: {problem}")]
+    Parameter {
+        /// The parameter.
+        field: &'static str,
+        /// What is wrong.
+        problem: String,
+    },
+    /// The solver rejected the setup.
+    #[error(transparent)]
+    Setup(#[from] SetupError),
+    /// The run failed.
+    #[error(transparent)]
+    Step(#[from] StepError),
+}
+
+pub(crate) fn check_positive(field: &'static str, v: f64) -> Result<(), ValidationError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(ValidationError::Parameter { field, problem: format!("must be positive and finite, got {v}") })
+    }
+}
+
+/// A benchmark, tagged by `benchmark = "..."` in its TOML file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "benchmark", rename_all = "kebab-case")]
+pub enum ValidationCase {
+    /// 1D semi-infinite conduction with a fixed surface temperature (erf solution).
+    ConductionErf1d(ConductionErf1d),
+    /// 3D Gaussian heat pulse in a periodic box.
+    GaussianPulse3d(GaussianPulse3d),
+    /// One-phase Stefan problem (melting front).
+    StefanOnePhase(StefanOnePhase),
+    /// Hydrostatic column in a tank (2D).
+    HydrostaticColumn(HydrostaticColumn),
+    /// Body-force-driven Poiseuille start-up between walls (2D, periodic).
+    PoiseuilleStartup(PoiseuilleStartup),
+}
+
+impl ValidationCase {
+    /// Small versions of every benchmark for the default test suite.
+    pub fn fast() -> Vec<ValidationCase> {
+        vec![
+            ValidationCase::ConductionErf1d(ConductionErf1d::fast()),
+            ValidationCase::GaussianPulse3d(GaussianPulse3d::fast()),
+            ValidationCase::StefanOnePhase(StefanOnePhase::fast()),
+            ValidationCase::HydrostaticColumn(HydrostaticColumn::fast()),
+            ValidationCase::PoiseuilleStartup(PoiseuilleStartup::fast()),
+        ]
+    }
+
+    /// Reads a benchmark TOML file (unknown keys rejected; the error names the
+    /// file, line and field).
+    pub fn load(path: &std::path::Path) -> Result<ValidationCase, CaseFileError> {
+        let text = std::fs::read_to_string(path).map_err(|e| CaseFileError { path: path.to_path_buf(), message: e.to_string() })?;
+        toml::from_str(&text).map_err(|e| CaseFileError { path: path.to_path_buf(), message: e.to_string() })
+    }
+
+    /// The benchmark's name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ValidationCase::ConductionErf1d(_) => "conduction-erf-1d",
+            ValidationCase::GaussianPulse3d(_) => "gaussian-pulse-3d",
+            ValidationCase::StefanOnePhase(_) => "stefan-one-phase",
+            ValidationCase::HydrostaticColumn(_) => "hydrostatic-column",
+            ValidationCase::PoiseuilleStartup(_) => "poiseuille-startup",
+        }
+    }
+}
+
+/// Runs a benchmark with `kernel`.
+pub fn run_case<K: Kernel + Clone>(case: &ValidationCase, kernel: &K) -> Result<ValidationResult, ValidationError> {
+    match case {
+        ValidationCase::ConductionErf1d(c) => c.run(kernel),
+        ValidationCase::GaussianPulse3d(c) => c.run(kernel),
+        ValidationCase::StefanOnePhase(c) => c.run(kernel),
+        ValidationCase::HydrostaticColumn(c) => c.run(kernel),
+        ValidationCase::PoiseuilleStartup(c) => c.run(kernel),
+    }
+}
+
+/// Relative L2 norm √(Σ(a − b)² / Σ b²).
+pub(crate) fn rel_l2(pairs: impl Iterator<Item = (f64, f64)>) -> f64 {
+    let (mut num, mut den) = (0.0, 0.0);
+    for (a, b) in pairs {
+        num += (a - b) * (a - b);
+        den += b * b;
+    }
+    (num / den).sqrt()
+}
