@@ -1,0 +1,308 @@
+//! The interface field shared by the free-surface terms: colour gradient ∇c,
+//! outward normal n̂, area density δ_s, curvature κ = ∇·n̂ and the temperature
+//! gradient ∇T, computed in one reusable workspace per step.
+//!
+//! # Colour function and area density
+//! Every particle (liquid, solid and wall) carries colour 1, the void colour 0,
+//! so only the free surface is an interface (the liquid–solid and liquid–wall
+//! contacts are not). The gradient of the smoothed colour c(x) = Σ_j V_j W(x − x_j),
+//! V_j = m_j/ρ_j, is
+//!
+//! ∇c_i = Σ_j V_j ∇_iW_ij  (1/m; points into the material),
+//!
+//! the same quantity [`crate::surface`] thresholds to flag surface particles.
+//! The continuum surface delta is δ_s = |∇c| with ∫ δ_s dV = area, but the
+//! particles sample only the material side of the smoothed step. Because
+//! ∇_iW_ij = −∇_jW_ji, the sum Σ_i V_i ∇c_i over the particles near a flat free
+//! surface equals the kernel interaction across a plane in the bulk, which is
+//! exactly A/2 for any kernel in the continuum limit (and to the lattice-sum
+//! accuracy of the kernel on a lattice). The one-sided area density is therefore
+//!
+//! δ_i = 2 |∇c_i| / P̄(h_i/Δx_i),  Σ_i V_i δ_i = area,
+//!
+//! independent of the particle spacing and of how many particle layers the
+//! detector would flag (no flags are used: every particle contributes its own
+//! ∇c_i, which vanishes in the bulk).
+//!
+//! The normalisation P̄: counting the pairs that cross a plane z = z₀ in a lattice
+//! of spacing Δx gives exactly Σ_i V_i ∇c_i · ẑ = −(A/2) P_zz with the discrete
+//! second moment P_zz = Σ_j V_j (−F_ij) z_ij² of a particle with full support;
+//! P_zz = 1 in the continuum but deviates on a lattice (+2.1 % for Wendland C2
+//! at h/Δx = 1.3). P̄(q) is this lattice moment of the kernel on the simple cubic
+//! (square, 1D) lattice at q = h/Δx, tabulated once per field, with
+//! Δx_i = V_i^(1/d) of the particle. Without it the recoil force on a flat
+//! surface is off by that lattice error at every resolution.
+//!
+//! # Normal and curvature
+//! n̂_i = −∇c_i/|∇c_i| where |∇c_i| h_i exceeds `normal_threshold` (a *valid*
+//! normal), zero elsewhere. The curvature is the divergence of the unit normal
+//! (the "normalised colour gradient" CSF variant of Brackbill et al. 1992 /
+//! Morris 2000), evaluated only over neighbours with a valid normal and with the
+//! first-order kernel-gradient correction of that truncated neighbourhood
+//! (Bonet & Lok 1999):
+//!
+//! ∇·n̂_i = tr[ S_i P_i⁻¹ ],  S_i = Σ_j V_j (n̂_j − n̂_i) ⊗ ∇_iW_ij,
+//! P_i = Σ_j V_j (−F_ij) r_ij ⊗ r_ij,
+//!
+//! exact for a linear normal field whatever the neighbour set (∇_iW_ij = F_ij r_ij).
+//! When P_i is near-singular the isotropic form d tr S_i / tr P_i is used. A
+//! sphere of radius R has ∇·n̂ = 2/R; a cylinder (2D circle) 1/R.
+//!
+//! # Temperature gradient
+//! ∇T_i = P_i⁻¹ Σ_j V_j (T_j − T_i) ∇_iW_ij over the non-wall neighbours (the
+//! same correction, so the gradient is exact for a linear field also at the
+//! free surface, where half the kernel support is empty).
+
+use nalgebra::{Matrix3, Vector3};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::kernel::{Dimension, Kernel};
+use crate::particles::ParticleFlags;
+use crate::source::StepContext;
+
+/// Parameters of the interface field.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct InterfaceConfig {
+    /// A particle has a valid normal (and a curvature) where |∇c| h exceeds this
+    /// (dimensionless; the bulk of a lattice has 0, the first surface layer ≈ 0.5–0.7).
+    pub normal_threshold: f64,
+}
+
+impl Default for InterfaceConfig {
+    fn default() -> Self {
+        InterfaceConfig { normal_threshold: 0.05 }
+    }
+}
+
+/// Which parts of the field to compute.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FieldNeeds {
+    /// Curvature ∇·n̂ (surface tension).
+    pub curvature: bool,
+    /// Temperature gradient ∇T (Marangoni).
+    pub temperature_gradient: bool,
+}
+
+/// Reusable per-step workspace holding the interface quantities of every
+/// particle (indices as in [`crate::Particles`]; walls get zeros).
+///
+/// ```
+/// use sph_core::free_surface::InterfaceField;
+/// let field = InterfaceField::default();
+/// assert!(field.colour_gradient.is_empty());
+/// ```
+#[derive(Clone, Debug, Default)]
+pub struct InterfaceField {
+    /// ∇c_i in 1/m (points into the material).
+    pub colour_gradient: Vec<Vector3<f64>>,
+    /// Outward unit normal n̂_i (zero where not valid).
+    pub normal: Vec<Vector3<f64>>,
+    /// Area density δ_i = 2|∇c_i|/P̄ in 1/m (Σ V_i δ_i = interface area).
+    pub area_density: Vec<f64>,
+    /// Inward area vector density −n̂ δ_i = 2∇c_i/P̄ in 1/m (zero only where ∇c_i = 0).
+    pub inward_area_density: Vec<Vector3<f64>>,
+    /// ∇·n̂_i in 1/m (2/R on a sphere; zero where the normal is not valid or not computed).
+    pub curvature: Vec<f64>,
+    /// ∇T_i in K/m (zero where not computed).
+    pub temperature_gradient: Vec<Vector3<f64>>,
+    moments: MomentTable,
+}
+
+/// Lattice second moment P̄(q) of a kernel on the cubic lattice, q = h/Δx.
+#[derive(Clone, Debug, Default)]
+struct MomentTable {
+    dim: Option<Dimension>,
+    values: Vec<f64>,
+}
+
+const Q_MIN: f64 = 0.5;
+const Q_STEP: f64 = 0.01;
+const Q_COUNT: usize = 301;
+
+/// Σ over the lattice (spacing 1, h = q) of (−F) k_a² along the last axis.
+fn lattice_moment<K: Kernel>(kernel: &K, dim: Dimension, q: f64) -> f64 {
+    let d = dim.as_usize();
+    let kmax = (kernel.support_radius(q)).ceil() as i64 + 1;
+    let range = |a: usize| if a < d { -kmax..=kmax } else { 0..=0 };
+    let mut sum = 0.0;
+    for kz in range(2) {
+        for ky in range(1) {
+            for kx in range(0) {
+                let k = Vector3::new(kx as f64, ky as f64, kz as f64);
+                let r = k.norm();
+                if r > 0.0 && r < kernel.support_radius(q) {
+                    sum += -kernel.gradient_factor(r, q, dim) * k[d - 1] * k[d - 1];
+                }
+            }
+        }
+    }
+    sum
+}
+
+impl MomentTable {
+    fn ensure<K: Kernel>(&mut self, kernel: &K, dim: Dimension) {
+        if self.dim != Some(dim) || self.values.len() != Q_COUNT {
+            self.values = (0..Q_COUNT).map(|k| lattice_moment(kernel, dim, Q_MIN + k as f64 * Q_STEP)).collect();
+            self.dim = Some(dim);
+        }
+    }
+    #[inline]
+    fn at(&self, q: f64) -> f64 {
+        let x = ((q - Q_MIN) / Q_STEP).clamp(0.0, (Q_COUNT - 1) as f64);
+        let k = (x.floor() as usize).min(Q_COUNT - 2);
+        let s = x - k as f64;
+        self.values[k] * (1.0 - s) + self.values[k + 1] * s
+    }
+}
+
+#[inline]
+fn pair<K: Kernel>(ctx: &StepContext<'_, K>, i: usize, j: usize) -> Option<(Vector3<f64>, f64)> {
+    let p = ctx.particles;
+    let r = ctx.domain.min_image(p.position[i] - p.position[j]);
+    let h = 0.5 * (p.smoothing_length[i] + p.smoothing_length[j]);
+    let r2 = r.norm_squared();
+    let rc = ctx.kernel.support_radius(h);
+    if r2 >= rc * rc || r2 == 0.0 {
+        return None;
+    }
+    Some((r, ctx.kernel.gradient_factor(r2.sqrt(), h, ctx.dim())))
+}
+
+/// Pads the unused dimensions of a moment matrix with 1 on the diagonal and
+/// returns its inverse, or `None` when it is near-singular.
+fn corrected_inverse(mut p: Matrix3<f64>, dim: Dimension) -> Option<Matrix3<f64>> {
+    let d = dim.as_usize();
+    for a in d..3 {
+        for b in 0..3 {
+            p[(a, b)] = 0.0;
+            p[(b, a)] = 0.0;
+        }
+        p[(a, a)] = 1.0;
+    }
+    let tr: f64 = (0..d).map(|a| p[(a, a)]).sum::<f64>() / d as f64;
+    let det = p.determinant();
+    if tr > 0.0 && det > 1e-3 * tr.powi(d as i32) { p.try_inverse() } else { None }
+}
+
+impl InterfaceField {
+    /// The lattice-moment normalisation P̄ at q = h/Δx of the last call's kernel
+    /// (1 in the continuum limit; `None` before the first call).
+    pub fn lattice_normalisation(&self, q: f64) -> Option<f64> {
+        (!self.moments.values.is_empty()).then(|| self.moments.at(q))
+    }
+
+    /// Resizes the arrays to `n` particles (allocates only when `n` grows).
+    fn resize(&mut self, n: usize) {
+        self.colour_gradient.resize(n, Vector3::zeros());
+        self.normal.resize(n, Vector3::zeros());
+        self.area_density.resize(n, 0.0);
+        self.inward_area_density.resize(n, Vector3::zeros());
+        self.curvature.resize(n, 0.0);
+        self.temperature_gradient.resize(n, Vector3::zeros());
+    }
+
+    /// Computes the field for the state in `ctx` (parallel; no allocation once
+    /// the arrays have reached the particle count).
+    pub fn compute_into<K: Kernel>(&mut self, ctx: &StepContext<'_, K>, config: &InterfaceConfig, needs: FieldNeeds) {
+        let p = ctx.particles;
+        let n = p.len();
+        self.resize(n);
+        let threshold = config.normal_threshold;
+        let dim = ctx.dim();
+        let d = dim.as_usize() as f64;
+        self.moments.ensure(ctx.kernel, dim);
+        let moments = &self.moments;
+        self.colour_gradient
+            .par_iter_mut()
+            .zip(self.normal.par_iter_mut())
+            .zip(self.area_density.par_iter_mut())
+            .zip(self.inward_area_density.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (((g_out, n_out), d_out), s_out))| {
+                if p.flags[i].has(ParticleFlags::WALL) {
+                    *s_out = Vector3::zeros();
+                    *g_out = Vector3::zeros();
+                    *n_out = Vector3::zeros();
+                    *d_out = 0.0;
+                    return;
+                }
+                let mut g = Vector3::zeros();
+                for &j in ctx.neighbours.of(i) {
+                    let j = j as usize;
+                    if let Some((r, f)) = pair(ctx, i, j) {
+                        g += r * (f * p.mass[j] / p.density[j]);
+                    }
+                }
+                let gn = g.norm();
+                *g_out = g;
+                let hi = p.smoothing_length[i];
+                let dx = (p.mass[i] / p.density[i]).powf(1.0 / d);
+                let scale = 2.0 / moments.at(hi / dx);
+                *d_out = scale * gn;
+                *s_out = g * scale;
+                *n_out = if gn * hi > threshold { -g / gn } else { Vector3::zeros() };
+            });
+        if needs.curvature {
+            let normal = &self.normal;
+            self.curvature.par_iter_mut().enumerate().for_each(|(i, k_out)| {
+                *k_out = 0.0;
+                let ni = normal[i];
+                if ni == Vector3::zeros() {
+                    return;
+                }
+                let mut s = Matrix3::zeros();
+                let mut m = Matrix3::zeros();
+                for &j in ctx.neighbours.of(i) {
+                    let j = j as usize;
+                    let nj = normal[j];
+                    if nj == Vector3::zeros() || p.flags[j].has(ParticleFlags::WALL) {
+                        continue;
+                    }
+                    if let Some((r, f)) = pair(ctx, i, j) {
+                        let v = p.mass[j] / p.density[j];
+                        s += (nj - ni) * (r * (f * v)).transpose();
+                        m += r * (r * (-f * v)).transpose();
+                    }
+                }
+                *k_out = match corrected_inverse(m, dim) {
+                    Some(minv) => (s * minv).trace(),
+                    None => {
+                        let tm = m.trace();
+                        if tm > 0.0 { d * s.trace() / tm } else { 0.0 }
+                    }
+                };
+            });
+        }
+        if needs.temperature_gradient {
+            self.temperature_gradient.par_iter_mut().enumerate().for_each(|(i, g_out)| {
+                *g_out = Vector3::zeros();
+                if p.flags[i].has(ParticleFlags::WALL) {
+                    return;
+                }
+                let ti = p.temperature[i];
+                let mut g = Vector3::zeros();
+                let mut m = Matrix3::zeros();
+                for &j in ctx.neighbours.of(i) {
+                    let j = j as usize;
+                    if p.flags[j].has(ParticleFlags::WALL) {
+                        continue;
+                    }
+                    if let Some((r, f)) = pair(ctx, i, j) {
+                        let v = p.mass[j] / p.density[j];
+                        g += r * (f * v * (p.temperature[j] - ti));
+                        m += r * (r * (-f * v)).transpose();
+                    }
+                }
+                *g_out = match corrected_inverse(m, dim) {
+                    Some(minv) => minv * g,
+                    None => {
+                        let tm = m.trace();
+                        if tm > 0.0 { g * (d / tm) } else { Vector3::zeros() }
+                    }
+                };
+            });
+        }
+    }
+}
