@@ -13,6 +13,7 @@
 pub use nalgebra;
 
 pub mod ball_pivoting;
+pub mod detection;
 pub mod diagnostics;
 mod geometry;
 mod grid;
@@ -21,6 +22,7 @@ pub mod io;
 mod mesh;
 
 pub use ball_pivoting::{BallPivotError, BallPivotParams, BallPivotWorkspace, ReconstructionStats, reconstruct, reconstruct_into};
+pub use detection::{DetectionError, DivergenceOfPosition, Marrone2010, SurfaceDetector, SurfaceParticles, detect_surface};
 pub use diagnostics::{MeshDiagnostics, diagnose};
 pub use io::{MeshIoError, read_mesh};
 pub use mesh::{IndexedMesh, PointCloud};

@@ -244,8 +244,11 @@ fn errors_name_file_and_line() {
 #[test]
 fn failed_writes_leave_nothing_behind() {
     let m = cube();
+    // Own directory: the other tests write temporary files concurrently.
+    let dir = tmp("failed_writes");
+    std::fs::create_dir_all(&dir).unwrap();
     // Bad index: rejected before anything is written; an existing file is untouched.
-    let p = tmp("keep.ply");
+    let p = dir.join("keep.ply");
     io::write_ply(&p, &m, None, PlyFormat::Ascii).unwrap();
     let before = std::fs::read(&p).unwrap();
     let mut bad = m.clone();
@@ -254,8 +257,8 @@ fn failed_writes_leave_nothing_behind() {
     assert!(matches!(io::write_ply(&p, &m, Some(&[Vector3::z()]), PlyFormat::Ascii), Err(MeshIoError::InvalidData { .. })));
     assert_eq!(std::fs::read(&p).unwrap(), before);
     // Unwritable directory: an I/O error naming the path, no temporary file left.
-    let dir = tmp("no_such_dir");
-    let e = io::write_stl(dir.join("x.stl"), &m).unwrap_err();
+    let missing = dir.join("no_such_dir");
+    let e = io::write_stl(missing.join("x.stl"), &m).unwrap_err();
     assert!(e.to_string().contains("no_such_dir"), "{e}");
     let leftovers: Vec<_> = std::fs::read_dir(p.parent().unwrap())
         .unwrap()
