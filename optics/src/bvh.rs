@@ -222,19 +222,31 @@ fn build_recursive(
     build_recursive(nodes, order, mid, end, boxes, centroids, depth + 1);
 }
 
+/// Entry distance of the ray into the node's box, or ∞ when it misses it or
+/// enters beyond `t_max`. `inv` is finite (direction components are clamped
+/// away from 0), so no 0 · ∞ = NaN arises and min/max are branch-free.
 #[inline(always)]
 fn slab(node: &Node, o: &[f64; 3], inv: &[f64; 3], t_max: f64) -> f64 {
-    let mut t0 = 0.0f64;
-    let mut t1 = t_max;
-    for k in 0..3 {
-        let a = (node.min[k] - o[k]) * inv[k];
-        let b = (node.max[k] - o[k]) * inv[k];
-        let (near, far) = if a < b { (a, b) } else { (b, a) };
-        // NaN (0 · ∞ when the origin lies on a slab plane) keeps the old bound.
-        t0 = if near > t0 { near } else { t0 };
-        t1 = if far < t1 { far } else { t1 };
-    }
+    let ax = (node.min[0] - o[0]) * inv[0];
+    let bx = (node.max[0] - o[0]) * inv[0];
+    let ay = (node.min[1] - o[1]) * inv[1];
+    let by = (node.max[1] - o[1]) * inv[1];
+    let az = (node.min[2] - o[2]) * inv[2];
+    let bz = (node.max[2] - o[2]) * inv[2];
+    let t0 = fmax(fmax(fmin(ax, bx), fmin(ay, by)), fmax(fmin(az, bz), 0.0));
+    let t1 = fmin(fmin(fmax(ax, bx), fmax(ay, by)), fmin(fmax(az, bz), t_max));
     if t0 <= t1 { t0 } else { f64::INFINITY }
+}
+
+/// min without NaN handling (compiles to one `minsd`).
+#[inline(always)]
+fn fmin(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
+}
+/// max without NaN handling.
+#[inline(always)]
+fn fmax(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
 }
 
 #[inline(always)]
@@ -280,13 +292,15 @@ impl RayCaster for Bvh {
         }
         let o = [origin.x, origin.y, origin.z];
         let d = [dir.x, dir.y, dir.z];
-        let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
+        // Tiny components are clamped to ±1e-30 so that no 0 · ∞ = NaN can arise below.
+        let safe = |x: f64| if x.abs() < 1e-30 { 1e-30f64.copysign(x) } else { x };
+        let inv = [1.0 / safe(d[0]), 1.0 / safe(d[1]), 1.0 / safe(d[2])];
         let mut best_t = t_max;
         let mut best = u32::MAX;
         if slab(&self.nodes[0], &o, &inv, best_t).is_infinite() {
             return None;
         }
-        let mut stack = [0u32; STACK];
+        let mut stack = [(0u32, 0.0f64); STACK];
         let mut sp = 0usize;
         let mut node = 0usize;
         loop {
@@ -306,9 +320,9 @@ impl RayCaster for Bvh {
                 let tr = slab(&self.nodes[r], &o, &inv, best_t);
                 match (tl.is_finite(), tr.is_finite()) {
                     (true, true) => {
-                        let (near, far) = if tl <= tr { (l, r) } else { (r, l) };
+                        let (near, far, t_far) = if tl <= tr { (l, r, tr) } else { (r, l, tl) };
                         // sp < MAX_DEPTH < STACK: one entry per tree level at most.
-                        stack[sp] = far as u32;
+                        stack[sp] = (far as u32, t_far);
                         sp += 1;
                         node = near;
                         continue;
@@ -330,9 +344,9 @@ impl RayCaster for Bvh {
                     return (best != u32::MAX).then_some(Hit { triangle: best, distance_m: best_t });
                 }
                 sp -= 1;
-                let cand = stack[sp] as usize;
-                if slab(&self.nodes[cand], &o, &inv, best_t).is_finite() {
-                    node = cand;
+                let (cand, t_entry) = stack[sp];
+                if t_entry < best_t {
+                    node = cand as usize;
                     break;
                 }
             }

@@ -21,4 +21,12 @@ pub enum Command {
     /// Inspect built-in materials and check custom material files.
     #[command(subcommand)]
     Materials(commands::materials::MaterialsCommand),
+    /// Fixed-capillary absorption study: trace the laser into a capillary mesh (paper Section 4.1).
+    Absorb(Box<commands::absorb::AbsorbArgs>),
+    /// Mesh a PLY point cloud by ball pivoting (optionally detecting the free surface first).
+    Mesh(Box<commands::mesh::MeshArgs>),
+    /// Run an SPH case file: VTU snapshots + PVD, timeseries.csv, summary.json, checkpoints.
+    Run(Box<commands::run::RunArgs>),
+    /// Run the shipped validation cases and compare each error with its tolerance.
+    Validate(commands::validate::ValidateArgs),
 }

@@ -2,7 +2,11 @@
 //! function that does the work (so examples and tests call the same code path
 //! as the CLI).
 
+pub mod absorb;
 pub mod materials;
+pub mod mesh;
+pub mod run;
+pub mod validate;
 
 use crate::cli::Command;
 use crate::error::AppError;
@@ -11,5 +15,9 @@ use crate::error::AppError;
 pub fn dispatch(command: Command, out: &mut dyn std::io::Write) -> Result<(), AppError> {
     match command {
         Command::Materials(c) => materials::run(c, out),
+        Command::Absorb(a) => absorb::run(*a, out),
+        Command::Mesh(a) => mesh::run(*a, out),
+        Command::Run(a) => run::run(*a, out),
+        Command::Validate(a) => validate::run(a, out),
     }
 }

@@ -1,0 +1,119 @@
+//! `weld-app absorb --study section41`: the paper's Section 4.1 comparison on
+//! a synthetic capillary. Aluminium and Ti-6Al-4V (liquid optical constants)
+//! × N (specular), S (n_diff = 1) and V (λ_v = 3.5 mm⁻¹, g = 0); 1 kW
+//! Gaussian, 0.1 mm focal diameter, focused on the top; the beam axis sits half
+//! a focal diameter behind the capillary front at the mouth
+//! (x = r_mouth − d/2), as in the paper. Geometry, rays and seed come from the
+//! other settings (defaults: paraboloid 1 mm deep, 0.15 mm mouth, 100 000 rays).
+//! Writes `section41.md` (table), `section41.json`, and per case a PNG
+//! cross-section and a VTP mesh into the output folder.
+
+use std::path::Path;
+
+use serde::Serialize;
+
+use super::{AbsorbSettings, ReflectionArg, run_absorb, write_outputs};
+use crate::error::AppError;
+
+/// One line of the Section 4.1 table.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct StudyRow {
+    /// Material.
+    pub material: String,
+    /// N, S or V.
+    pub variant: String,
+    /// Absorbed on the walls (W).
+    pub power_absorbed_w: f64,
+    /// Absorbed in the vapour (W).
+    pub power_vapour_w: f64,
+    /// P_abs / P_in.
+    pub absorptance: f64,
+    /// Share of P_abs in the lowest 10 % of the depth.
+    pub tip_share: f64,
+    /// Mean wall hits per ray.
+    pub mean_reflections: f64,
+    /// Energy balance residual.
+    pub balance_residual: f64,
+}
+
+/// The settings of one case of the study.
+pub fn case_settings(base: &AbsorbSettings, material: &str, variant: &str) -> AbsorbSettings {
+    let mut s = base.clone();
+    s.mesh = None;
+    s.material = material.into();
+    s.power_w = 1000.0;
+    s.diameter_mm = 0.1;
+    s.beam_x_mm = 0.5 * s.mouth_diameter_mm - 0.5 * s.diameter_mm;
+    s.absorptance = None;
+    s.reflection = ReflectionArg::Specular;
+    s.n_diff = None;
+    s.lambda_per_mm = 0.0;
+    match variant {
+        "S" => {
+            s.reflection = ReflectionArg::Mixed;
+            s.n_diff = Some(1.0);
+        }
+        "V" => {
+            s.lambda_per_mm = 3.5;
+            s.g = 0.0;
+            s.albedo = 1.0;
+            s.phase_file = None;
+        }
+        _ => {}
+    }
+    s
+}
+
+/// Runs the six cases, writes the files into `dir`, returns the table rows.
+pub fn section41(dir: &Path, base: &AbsorbSettings) -> Result<Vec<StudyRow>, AppError> {
+    std::fs::create_dir_all(dir).map_err(|e| AppError::io(dir, e))?;
+    let mut rows = Vec::new();
+    for (material, tag) in [("Al", "al"), ("Ti6Al4V", "ti")] {
+        for variant in ["N", "S", "V"] {
+            let mut s = case_settings(base, material, variant);
+            s.json = None;
+            s.vtp = Some(dir.join(format!("{tag}_{variant}.vtp")));
+            s.png = Some(dir.join(format!("{tag}_{variant}.png")));
+            let o = run_absorb(&s)?;
+            let title = format!("{material} {variant}: P_abs = {:.1} %", 100.0 * o.report.absorptance);
+            write_outputs(&o, &s, &title)?;
+            rows.push(StudyRow {
+                material: material.into(),
+                variant: variant.into(),
+                power_absorbed_w: o.report.power_absorbed_w,
+                power_vapour_w: o.report.power_vapour_w,
+                absorptance: o.report.absorptance,
+                tip_share: o.report.tip_share,
+                mean_reflections: o.report.mean_reflections,
+                balance_residual: o.report.balance_residual,
+            });
+        }
+    }
+    let md = table(&rows);
+    let p = dir.join("section41.md");
+    crate::output::write_atomic(&p, |w| w.write_all(md.as_bytes())).map_err(|e| AppError::io(&p, e))?;
+    let json = serde_json::to_string_pretty(&rows).map_err(|e| AppError::Other(Box::new(e)))? + "\n";
+    let p = dir.join("section41.json");
+    crate::output::write_atomic(&p, |w| w.write_all(json.as_bytes())).map_err(|e| AppError::io(&p, e))?;
+    Ok(rows)
+}
+
+/// The table as Markdown.
+pub fn table(rows: &[StudyRow]) -> String {
+    let mut s = String::from(
+        "| material | variant | P_abs / W | A = P_abs/P | tip share (lowest 10 %) | mean reflections | P_vapour / W |\n|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        s += &format!(
+            "| {} | {} | {:.1} | {:.3} | {:.1} % | {:.2} | {:.1} |\n",
+            r.material,
+            r.variant,
+            r.power_absorbed_w,
+            r.absorptance,
+            100.0 * r.tip_share,
+            r.mean_reflections,
+            r.power_vapour_w
+        );
+    }
+    s
+}
