@@ -67,6 +67,7 @@ pub mod heat_source;
 pub mod kernel;
 pub mod neighbours;
 pub mod particles;
+pub mod refinement;
 pub mod solver;
 pub mod source;
 pub mod surface;
