@@ -17,8 +17,10 @@ pub enum DensityDiffusion {
         delta: f64,
     },
     /// Fourtakas et al. (2019): as Molteni–Colagrossi with the hydrostatic part
-    /// ρ^H_ji = ρ₀[(1 + ρ₀ g·r_ji / B)^(1/γ) − 1] removed from ρ_j − ρ_i, so that a
-    /// column at rest is not diffused.
+    /// removed from ρ_j − ρ_i, so that a column at rest is not diffused. We use
+    /// the hydrostatic density at j through the Tait EOS from p_i,
+    /// ρ^H_j = ρ₀(1 + (p_i + ρ₀ g·r_ji)/B)^(1/γ), instead of Fourtakas's
+    /// linearisation about ρ₀ (which leaves a residual diffusion at depth).
     Fourtakas {
         /// δ (typically 0.1).
         delta: f64,

@@ -722,6 +722,8 @@ impl<K: Kernel> Solver<K> {
             let slot = &mats[p.material[i] as usize];
             let (c0, gamma) = (slot.eos.sound_speed_m_s, slot.eos.gamma);
             let b_i = rho0[i] * c0 * c0 / gamma;
+            // (ρ_i/ρ₀)^γ = 1 + p_i/B.
+            let ratio_gamma = if fourtakas { (rho_i / rho0[i]).powf(gamma) } else { 0.0 };
             let mut drho_sum = 0.0;
             let mut diff_sum = 0.0;
             for &j in nb.of(i) {
@@ -735,9 +737,12 @@ impl<K: Kernel> Solver<K> {
                 if delta > 0.0 && !p.flags[j].has(ParticleFlags::WALL) {
                     let mut drho_ji = rho_j - rho_i;
                     if fourtakas {
-                        // ρ^H_ji = ρ₀[(1 + ρ₀ g·r_ji / B)^(1/γ) − 1] with r_ji = −r.
-                        let x = -rho0[i] * g.dot(&r) / b_i;
-                        drho_ji -= rho0[i] * ((1.0 + x).max(1e-12).powf(1.0 / gamma) - 1.0);
+                        // Hydrostatic density difference ρ^H_j − ρ_i with p^H_j = p_i + ρ₀ g·r_ji
+                        // (r_ji = −r) through the Tait EOS: ρ₀(1 + p^H_j/B)^(1/γ) − ρ_i. This is
+                        // Fourtakas et al.'s ρ₀[(1 + ρ₀ g z_ji/B)^(1/γ) − 1] without its
+                        // linearisation about ρ₀, so a settled column is not diffused at depth.
+                        let x = ratio_gamma - rho0[i] * g.dot(&r) / b_i;
+                        drho_ji = rho_j - rho0[i] * x.max(1e-12).powf(1.0 / gamma);
                     }
                     // ψ_ij (r_ji·∇_iW)/r² V_j with r_ji·∇_iW = −F r².
                     diff_sum += 2.0 * drho_ji * (-fgrad) * v_j;

@@ -39,3 +39,12 @@ fn hydrostatic_pressure_within_2_percent() {
 fn poiseuille_startup_within_2_percent() {
     report(&PoiseuilleStartup::fast().run(&WendlandC2).unwrap());
 }
+
+/// Known failure, kept visible: the SPH surge front runs 12–16 % ahead of Martin &
+/// Moyce's measurements (Z = 1.36 vs 1.217 at T = 0.832, 3.41 vs 2.995 at T = 2.547
+/// with 20 particles across a). Run with `cargo test -p sph-core -- --ignored`.
+#[test]
+#[ignore = "front 12-16 % ahead of Martin & Moyce (tolerance 5 %); under investigation"]
+fn dam_break_front_within_5_percent_of_martin_moyce() {
+    report(&sph_core::validation::DamBreak::fast().run(&WendlandC2).unwrap());
+}

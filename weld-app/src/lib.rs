@@ -7,6 +7,7 @@
 
 #![warn(missing_docs)]
 
+pub mod case;
 pub mod cli;
 pub mod commands;
 pub mod coupling;

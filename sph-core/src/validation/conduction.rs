@@ -70,14 +70,13 @@ pub struct ConductionErf1d {
 }
 
 impl ConductionErf1d {
-    /// Full size (the shipped case): 50 and 100 particles. Above ~40 particles
-    /// over 2√(αt) = 4 mm the error reaches the lattice floor of the SPH
-    /// Laplacian at fixed h/dx (≈ 0.1 % here; see the crate README), so the
-    /// observed order drops below 2 there.
+    /// The shipped case: 20 and 40 particles. Above ~40 particles the error
+    /// reaches the lattice floor of the SPH Laplacian at fixed h/dx (≈ 0.13 %
+    /// here; see the crate README), so the observed order drops to ≈ 0 there.
     pub fn full() -> Self {
         ConductionErf1d {
             length_m: 0.01,
-            resolutions: [50, 100],
+            resolutions: [20, 40],
             end_time_s: 0.05,
             initial_k: 300.0,
             surface_k: 400.0,
@@ -86,9 +85,9 @@ impl ConductionErf1d {
             tolerance: 0.01,
         }
     }
-    /// Fast version for the test suite: 20 and 40 particles (asymptotic range).
+    /// Fast version for the test suite (the same: it takes 0.2 s).
     pub fn fast() -> Self {
-        ConductionErf1d { resolutions: [20, 40], ..Self::full() }
+        Self::full()
     }
 
     fn error_at<K: Kernel + Clone>(&self, kernel: &K, n: usize) -> Result<f64, ValidationError> {

@@ -15,6 +15,7 @@
 
 mod conduction;
 mod constant_material;
+mod dam_break;
 mod hydrostatic;
 mod math;
 mod poiseuille;
@@ -22,6 +23,7 @@ mod stefan;
 
 pub use conduction::{ConductionErf1d, GaussianPulse3d};
 pub use constant_material::ConstantMaterial;
+pub use dam_break::{DamBreak, MARTIN_MOYCE_N2_2};
 pub use hydrostatic::HydrostaticColumn;
 pub use math::{erf, erfc, stefan_lambda};
 pub use poiseuille::PoiseuilleStartup;
@@ -104,8 +106,10 @@ pub(crate) fn check_positive(field: &'static str, v: f64) -> Result<(), Validati
 #[serde(tag = "benchmark", rename_all = "kebab-case")]
 pub enum ValidationCase {
     /// 1D semi-infinite conduction with a fixed surface temperature (erf solution).
+    #[serde(rename = "conduction-erf-1d")]
     ConductionErf1d(ConductionErf1d),
     /// 3D Gaussian heat pulse in a periodic box.
+    #[serde(rename = "gaussian-pulse-3d")]
     GaussianPulse3d(GaussianPulse3d),
     /// One-phase Stefan problem (melting front).
     StefanOnePhase(StefanOnePhase),
@@ -113,6 +117,8 @@ pub enum ValidationCase {
     HydrostaticColumn(HydrostaticColumn),
     /// Body-force-driven Poiseuille start-up between walls (2D, periodic).
     PoiseuilleStartup(PoiseuilleStartup),
+    /// 2D dam break against Martin & Moyce (1952).
+    DamBreak(DamBreak),
 }
 
 impl ValidationCase {
@@ -124,6 +130,7 @@ impl ValidationCase {
             ValidationCase::StefanOnePhase(StefanOnePhase::fast()),
             ValidationCase::HydrostaticColumn(HydrostaticColumn::fast()),
             ValidationCase::PoiseuilleStartup(PoiseuilleStartup::fast()),
+            ValidationCase::DamBreak(DamBreak::fast()),
         ]
     }
 
@@ -142,6 +149,7 @@ impl ValidationCase {
             ValidationCase::StefanOnePhase(_) => "stefan-one-phase",
             ValidationCase::HydrostaticColumn(_) => "hydrostatic-column",
             ValidationCase::PoiseuilleStartup(_) => "poiseuille-startup",
+            ValidationCase::DamBreak(_) => "dam-break",
         }
     }
 }
@@ -154,6 +162,7 @@ pub fn run_case<K: Kernel + Clone>(case: &ValidationCase, kernel: &K) -> Result<
         ValidationCase::StefanOnePhase(c) => c.run(kernel),
         ValidationCase::HydrostaticColumn(c) => c.run(kernel),
         ValidationCase::PoiseuilleStartup(c) => c.run(kernel),
+        ValidationCase::DamBreak(c) => c.run(kernel),
     }
 }
 
