@@ -14,6 +14,7 @@ pub mod coupling;
 pub mod error;
 pub mod output;
 pub mod raytrace_tcp;
+pub mod weld;
 
 pub use error::AppError;
 

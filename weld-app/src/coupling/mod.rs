@@ -7,3 +7,4 @@
 pub mod capillary_depth;
 pub mod cell_grid;
 pub mod heat_deposit;
+pub mod laser_heat;

@@ -2,6 +2,7 @@
 //! atomic file writing (nothing half-written on disk).
 
 pub mod charts;
+pub mod cross_section;
 pub mod vtk;
 
 use std::io::Write;
