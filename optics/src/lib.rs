@@ -81,3 +81,5 @@ pub use trace::{Termination, TraceConfig, TraceError, TraceResult, VolumeScatter
 
 pub use materials;
 pub use nalgebra;
+/// The `rand` crate whose `Rng` the plugin traits take (`&mut dyn optics::rand::Rng`).
+pub use rand;
