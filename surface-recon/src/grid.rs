@@ -99,23 +99,32 @@ impl Grid {
     /// entry within `cell` of `q`; callers filter by distance). `sorted_slot` indexes
     /// [`Grid::order`] and [`Grid::pos`]. Order: z, y, x ascending (deterministic).
     #[inline]
-    pub(crate) fn for_each_near(&self, q: &[f64; 3], mut f: impl FnMut(usize)) {
+    pub(crate) fn for_each_near(&self, q: &[f64; 3], f: impl FnMut(usize)) {
+        self.for_each_within(q, self.cell, f)
+    }
+
+    /// Calls `f(sorted_slot)` for every entry of the cells that overlap the box `q ± radius`
+    /// (so every entry within `radius` of `q`, for `radius <= cell`; callers filter by
+    /// distance). Order: z, y, x ascending (deterministic).
+    #[inline]
+    pub(crate) fn for_each_within(&self, q: &[f64; 3], radius: f64, mut f: impl FnMut(usize)) {
         if self.order.is_empty() {
             return;
         }
-        // Cell coordinates of q, possibly outside the grid by one.
-        let mut c = [0i64; 3];
+        let mut lo = [0i64; 3];
+        let mut hi = [0i64; 3];
         for a in 0..3 {
-            c[a] = ((q[a] - self.origin[a]) * self.inv_cell).floor().clamp(-2.0, self.dims[a] as f64 + 1.0) as i64;
+            let c0 = ((q[a] - radius - self.origin[a]) * self.inv_cell).floor();
+            let c1 = ((q[a] + radius - self.origin[a]) * self.inv_cell).floor();
+            lo[a] = c0.clamp(0.0, self.dims[a] as f64) as i64;
+            hi[a] = c1.clamp(-1.0, self.dims[a] as f64 - 1.0) as i64;
+            if hi[a] < lo[a] {
+                return;
+            }
         }
-        let x0 = (c[0] - 1).max(0) as u32;
-        let x1 = c[0] + 1;
-        if x1 < 0 {
-            return;
-        }
-        let x1 = x1.min(u32::MAX as i64) as u32;
-        for z in (c[2] - 1).max(0)..=(c[2] + 1).min(self.dims[2] as i64 - 1) {
-            for y in (c[1] - 1).max(0)..=(c[1] + 1).min(self.dims[1] as i64 - 1) {
+        let (x0, x1) = (lo[0] as u32, hi[0] as u32);
+        for z in lo[2]..=hi[2] {
+            for y in lo[1]..=hi[1] {
                 let row = y as usize + self.dims[1] * z as usize;
                 let (s, e) = (self.row_start[row] as usize, self.row_start[row + 1] as usize);
                 if s == e {
@@ -161,6 +170,16 @@ mod tests {
             let brute: Vec<u32> =
                 (0..pts.len() as u32).filter(|&i| (0..3).map(|a| (pts[i as usize][a] - q[a]).powi(2)).sum::<f64>() <= 0.49).collect();
             assert_eq!(found, brute);
+            let mut within = Vec::new();
+            g.for_each_within(q, 0.3, |k| {
+                if (0..3).map(|a| (g.pos[k][a] - q[a]).powi(2)).sum::<f64>() <= 0.09 {
+                    within.push(g.order[k]);
+                }
+            });
+            within.sort();
+            let brute: Vec<u32> =
+                (0..pts.len() as u32).filter(|&i| (0..3).map(|a| (pts[i as usize][a] - q[a]).powi(2)).sum::<f64>() <= 0.09).collect();
+            assert_eq!(within, brute);
         }
     }
 

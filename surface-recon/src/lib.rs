@@ -20,9 +20,11 @@ mod grid;
 mod hash;
 pub mod io;
 mod mesh;
+mod spacing;
 
 pub use ball_pivoting::{BallPivotError, BallPivotParams, BallPivotWorkspace, ReconstructionStats, reconstruct, reconstruct_into};
 pub use detection::{DetectionError, DivergenceOfPosition, Marrone2010, SurfaceDetector, SurfaceParticles, detect_surface};
 pub use diagnostics::{MeshDiagnostics, diagnose};
 pub use io::{MeshIoError, read_mesh};
 pub use mesh::{IndexedMesh, PointCloud};
+pub use spacing::estimate_spacing;

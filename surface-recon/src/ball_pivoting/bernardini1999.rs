@@ -204,6 +204,14 @@ pub fn reconstruct_into(
 
     for (r_index, &rho) in params.radii.iter().enumerate() {
         let before = ws.triangles.len();
+        if r_index > 0 {
+            let any_boundary = ws.boundary.iter().any(|k| ws.edges.get(k).is_some_and(|e| e.state == EdgeState::Boundary));
+            let any_orphan = (0..n).any(|i| !ws.used[i] && !ws.dup[i]);
+            if !any_boundary && !any_orphan {
+                stats.triangles_per_radius.push(0);
+                continue;
+            }
+        }
         ws.grid.build(&ws.pos, None, 2.0 * rho);
         if r_index == 0 {
             mark_duplicates(ws, params.duplicate_tolerance * rho);
@@ -283,7 +291,7 @@ fn mark_duplicates(ws: &mut BallPivotWorkspace, tol: f64) {
         let p = ws.pos[i];
         let mut is_dup = false;
         let (grid, dup) = (&ws.grid, &ws.dup);
-        grid.for_each_near(&p, |slot| {
+        grid.for_each_within(&p, tol, |slot| {
             let j = grid.order[slot] as usize;
             if j < i && !dup[j] && dist2(&grid.pos[slot], &p) <= tol2 {
                 is_dup = true;
@@ -303,7 +311,7 @@ impl Pivoter {
     fn ball_is_empty(&self, ws: &BallPivotWorkspace, c: &V3, except: [u32; 3]) -> bool {
         let lim = self.rho2 * (1.0 - EMPTY_BALL_REL);
         let mut empty = true;
-        ws.grid.for_each_near(c, |slot| {
+        ws.grid.for_each_within(c, self.rho, |slot| {
             if empty && dist2(&ws.grid.pos[slot], c) < lim {
                 let k = ws.grid.order[slot];
                 if !except.contains(&k) && !ws.dup[k as usize] {
@@ -330,9 +338,10 @@ impl Pivoter {
         u = scale(&u, 1.0 / rc);
         let v = cross(&e, &u);
         let eps = (ANGLE_ARC_REL * self.rho / rc).min(1e-3);
-        let reach2 = (rc + self.rho).powi(2) * (1.0 + 1e-9);
+        let reach = (rc + self.rho) * (1.0 + 1e-9);
+        let reach2 = reach * reach;
         let mut best: Option<(f64, u32)> = None;
-        ws.grid.for_each_near(&m, |slot| {
+        ws.grid.for_each_within(&m, reach, |slot| {
             let p = &ws.grid.pos[slot];
             if dist2(p, &m) > reach2 {
                 return;
@@ -427,7 +436,7 @@ fn find_seed(ws: &mut BallPivotWorkspace, pv: &Pivoter, s: u32, max_nbrs: usize)
     ws.seed_nbrs.clear();
     {
         let (grid, used, dup, nb) = (&ws.grid, &ws.used, &ws.dup, &mut ws.seed_nbrs);
-        grid.for_each_near(&ps, |slot| {
+        grid.for_each_within(&ps, 2.0 * pv.rho, |slot| {
             let k = grid.order[slot];
             if k == s || used[k as usize] || dup[k as usize] {
                 return;
