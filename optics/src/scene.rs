@@ -438,11 +438,17 @@ fn orient(triangles: &mut [[u32; 3]], active: &[u32], areas: &[f64], repair: boo
         }
     }
     if !repair {
-        for (key, e) in &edges {
-            if uses[key] == 2 && e[0].1 == e[1].1 {
-                let (f, s) = (e[0].0.min(e[1].0), e[0].0.max(e[1].0));
-                let (a, b) = if e[0].1 { (key.0, key.1) } else { (key.1, key.0) };
-                return Err(SceneError::InconsistentOrientation { first: f as usize, second: s as usize, a, b });
+        // Scan in triangle order so that the reported pair is the first one.
+        for &t in active {
+            let tri = triangles[t as usize];
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                let key = (a.min(b), a.max(b));
+                let e = edges[&key];
+                if uses[&key] == 2 && e[0].1 == e[1].1 {
+                    let (f, s) = (e[0].0.min(e[1].0), e[0].0.max(e[1].0));
+                    return Err(SceneError::InconsistentOrientation { first: f as usize, second: s as usize, a, b });
+                }
             }
         }
         return Ok(0);
