@@ -61,7 +61,10 @@ impl HydrostaticColumn {
             gamma: 7.0,
             delta: 0.1,
             end_time_s: 2.0,
-            smoothing_ratio: 1.3,
+            // At h/dx = 1.3 the lattice moment Σ V_j (x_j − x_i) ⊗ ∇W of Wendland C2
+            // in 2D is 0.974, so the settled SPH column carries 2.6 % excess pressure;
+            // at 1.5 it is 0.997 (see the crate README).
+            smoothing_ratio: 1.5,
             tolerance: 0.02,
         }
     }
@@ -72,6 +75,11 @@ impl HydrostaticColumn {
 
     /// Runs the case.
     pub fn run<K: Kernel + Clone>(&self, kernel: &K) -> Result<ValidationResult, ValidationError> {
+        self.run_returning_particles(kernel).map(|(r, _)| r)
+    }
+
+    /// Runs the case and also returns the final particles (for plots and diagnostics).
+    pub fn run_returning_particles<K: Kernel + Clone>(&self, kernel: &K) -> Result<(ValidationResult, crate::Particles), ValidationError> {
         for (f, v) in [
             ("height_m", self.height_m),
             ("width_m", self.width_m),
@@ -130,12 +138,15 @@ impl HydrostaticColumn {
         let g = self.gravity_m_s2;
         let err = rel_l2((0..p.len()).filter(|&i| !p.is_wall(i)).map(|i| (p.pressure[i], rho0 * g * (h - p.position[i].y))));
         let v_max = (0..p.len()).filter(|&i| !p.is_wall(i)).map(|i| p.velocity[i].norm()).fold(0.0, f64::max);
-        Ok(ValidationResult::new(
-            "hydrostatic-column",
-            err,
-            self.tolerance,
-            "relative L2 of p − ρ₀g(H − y) over the fluid at t_end",
-            vec![("max_velocity_m_s".into(), v_max), ("particles".into(), p.len() as f64)],
+        Ok((
+            ValidationResult::new(
+                "hydrostatic-column",
+                err,
+                self.tolerance,
+                "relative L2 of p − ρ₀g(H − y) over the fluid at t_end",
+                vec![("max_velocity_m_s".into(), v_max), ("particles".into(), p.len() as f64)],
+            ),
+            p.clone(),
         ))
     }
 }
