@@ -59,6 +59,7 @@ mod config;
 mod merge;
 mod refine_step;
 mod split;
+pub mod validation;
 mod zones;
 
 pub use config::{RefinementConfig, RefinementConfigError, ZoneShape};
