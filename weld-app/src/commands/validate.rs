@@ -109,3 +109,33 @@ pub fn run(args: ValidateArgs, out: &mut dyn Write) -> Result<(), AppError> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn json_report_and_failing_exit() {
+        let d = std::env::temp_dir().join(format!("keyhole-validate-test-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("../cases/validation/conduction_erf_1d.toml");
+        let text = std::fs::read_to_string(shipped).unwrap();
+        std::fs::write(d.join("erf.toml"), &text).unwrap();
+        let mut out = Vec::new();
+        run(ValidateArgs { names: vec!["erf".into()], all: false, json: true, dir: Some(d.clone()) }, &mut out).unwrap();
+        let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+        let c = &v["cases"][0];
+        assert_eq!(c["name"], "erf");
+        assert_eq!(c["passed"], true);
+        assert!(c["error"].as_f64().unwrap() <= c["tolerance"].as_f64().unwrap());
+        // An impossible tolerance fails and the command returns an error (non-zero exit).
+        std::fs::write(d.join("erf.toml"), text.replace("tolerance = 0.01", "tolerance = 1e-9")).unwrap();
+        assert!(run(ValidateArgs { names: vec![], all: true, json: true, dir: Some(d.clone()) }, &mut Vec::new()).is_err());
+        // Unknown names are a usage error listing what exists.
+        let e =
+            run(ValidateArgs { names: vec!["nope".into()], all: false, json: false, dir: Some(d.clone()) }, &mut Vec::new()).unwrap_err();
+        assert!(e.to_string().contains("erf"), "{e}");
+        let _ = std::fs::remove_dir_all(&d);
+    }
+}
