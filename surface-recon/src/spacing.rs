@@ -38,6 +38,7 @@ pub fn estimate_spacing(points: &[Point3<f64>]) -> Option<f64> {
     let stride = points.len().div_ceil(20_000).max(1);
     let mut grid = Grid::default();
     let mut d: Vec<f64> = Vec::new();
+    let sampled = pos.len().div_ceil(stride);
     for _ in 0..60 {
         grid.build(&pos, None, cell);
         d.clear();
@@ -55,15 +56,13 @@ pub fn estimate_spacing(points: &[Point3<f64>]) -> Option<f64> {
                 d.push(best.sqrt());
             }
         }
-        let sampled = pos.len().div_ceil(stride);
         if 2 * d.len() > sampled || cell > diag {
             break;
         }
         cell *= 2.0;
     }
-    if d.is_empty() {
-        return None;
-    }
+    // Points without a neighbour within `cell` have a larger distance than every found one, so
+    // the median of all sampled points is the (sampled/2)-th found distance.
     d.sort_by(f64::total_cmp);
-    Some(d[d.len() / 2])
+    d.get(sampled / 2).copied()
 }

@@ -21,6 +21,8 @@ pub enum Command {
     /// Inspect built-in materials and check custom material files.
     #[command(subcommand)]
     Materials(commands::materials::MaterialsCommand),
+    /// Mesh a PLY point cloud by ball pivoting (optionally detecting the free surface first).
+    Mesh(Box<commands::mesh::MeshArgs>),
     /// Fixed-capillary absorption study: trace the laser into a capillary mesh (paper Section 4.1).
     Absorb(Box<commands::absorb::AbsorbArgs>),
     /// Mesh a PLY point cloud by ball pivoting (optionally detecting the free surface first).
