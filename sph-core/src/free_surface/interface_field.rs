@@ -53,7 +53,7 @@
 //! same correction, so the gradient is exact for a linear field also at the
 //! free surface, where half the kernel support is empty).
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix2, Matrix3, Vector3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -103,18 +103,73 @@ pub struct InterfaceField {
     pub area_density: Vec<f64>,
     /// Inward area vector density −n̂ δ_i = 2∇c_i/P̄ in 1/m (zero only where ∇c_i = 0).
     pub inward_area_density: Vec<Vector3<f64>>,
-    /// ∇·n̂_i in 1/m (2/R on a sphere; zero where the normal is not valid or not computed).
+    /// Interface curvature κ_i in 1/m (2/R on a sphere; zero where δ_i = 0 or not computed).
     pub curvature: Vec<f64>,
     /// ∇T_i in K/m (zero where not computed).
     pub temperature_gradient: Vec<Vector3<f64>>,
     moments: MomentTable,
+    raw_curvature: Vec<f64>,
 }
 
-/// Lattice second moment P̄(q) of a kernel on the cubic lattice, q = h/Δx.
+/// Lattice constants of a kernel at q = h/Δx: the second moment P̄(q) and the
+/// δ-weighted mean depth d̄(q)/Δx of the particles below a flat lattice surface.
 #[derive(Clone, Debug, Default)]
 struct MomentTable {
     dim: Option<Dimension>,
     values: Vec<f64>,
+    depth: Vec<f64>,
+    /// Tangential second moment of W over the tangent plane, m₂ = μ₂ h.
+    tangent_moment: f64,
+}
+
+/// μ₂ = m₂/h with m₂ = ∫ x_t² W dA over the tangent plane through a point (3D:
+/// π∫ρ³W dρ; 2D: 2∫x²W dx), at h = 1.
+fn tangent_plane_moment<K: Kernel>(kernel: &K, dim: Dimension) -> f64 {
+    let n = 4000;
+    let rc = kernel.support_radius(1.0);
+    let dr = rc / n as f64;
+    let mut sum = 0.0;
+    for k in 0..n {
+        let r = (k as f64 + 0.5) * dr;
+        let w = kernel.w(r, 1.0, dim);
+        sum += match dim {
+            Dimension::Three => std::f64::consts::PI * r * r * r * w,
+            Dimension::Two => 2.0 * r * r * w,
+            Dimension::One => 0.0,
+        } * dr;
+    }
+    sum
+}
+
+/// δ-weighted mean depth (in units of Δx) of the particle layers below a flat
+/// surface of the cubic lattice (spacing 1, h = q); the surface lies half a
+/// spacing above the outermost layer.
+fn lattice_mean_depth<K: Kernel>(kernel: &K, dim: Dimension, q: f64) -> f64 {
+    let d = dim.as_usize();
+    let rc = kernel.support_radius(q);
+    let kmax = rc.ceil() as i64 + 1;
+    let range = |a: usize| if a + 1 < d { -kmax..=kmax } else { 0..=0 };
+    let (mut num, mut den) = (0.0, 0.0);
+    for layer in 0..=kmax {
+        // Gradient of c along the normal for a particle in `layer` (0 = outermost).
+        let mut g = 0.0;
+        for m in 0..=(layer + kmax) {
+            let rz = (m - layer) as f64;
+            for ky in range(1) {
+                for kx in range(0) {
+                    let mut k = Vector3::new(kx as f64, ky as f64, 0.0);
+                    k[d - 1] = rz;
+                    let r = k.norm();
+                    if r > 0.0 && r < rc {
+                        g += kernel.gradient_factor(r, q, dim) * rz;
+                    }
+                }
+            }
+        }
+        num += g.abs() * (layer as f64 + 0.5);
+        den += g.abs();
+    }
+    if den > 0.0 { num / den } else { 0.5 }
 }
 
 const Q_MIN: f64 = 0.5;
@@ -145,15 +200,25 @@ impl MomentTable {
     fn ensure<K: Kernel>(&mut self, kernel: &K, dim: Dimension) {
         if self.dim != Some(dim) || self.values.len() != Q_COUNT {
             self.values = (0..Q_COUNT).map(|k| lattice_moment(kernel, dim, Q_MIN + k as f64 * Q_STEP)).collect();
+            self.depth = (0..Q_COUNT).map(|k| lattice_mean_depth(kernel, dim, Q_MIN + k as f64 * Q_STEP)).collect();
+            self.tangent_moment = tangent_plane_moment(kernel, dim);
             self.dim = Some(dim);
         }
     }
     #[inline]
-    fn at(&self, q: f64) -> f64 {
+    fn interpolate(table: &[f64], q: f64) -> f64 {
         let x = ((q - Q_MIN) / Q_STEP).clamp(0.0, (Q_COUNT - 1) as f64);
         let k = (x.floor() as usize).min(Q_COUNT - 2);
         let s = x - k as f64;
-        self.values[k] * (1.0 - s) + self.values[k + 1] * s
+        table[k] * (1.0 - s) + table[k + 1] * s
+    }
+    #[inline]
+    fn at(&self, q: f64) -> f64 {
+        Self::interpolate(&self.values, q)
+    }
+    #[inline]
+    fn mean_depth(&self, q: f64) -> f64 {
+        Self::interpolate(&self.depth, q)
     }
 }
 
@@ -244,16 +309,26 @@ impl InterfaceField {
                 *s_out = g * scale;
                 *n_out = if gn * hi > threshold { -g / gn } else { Vector3::zeros() };
             });
+        let moments = &self.moments;
         if needs.curvature {
             let normal = &self.normal;
-            self.curvature.par_iter_mut().enumerate().for_each(|(i, k_out)| {
+            self.raw_curvature.resize(n, 0.0);
+            self.raw_curvature.par_iter_mut().enumerate().for_each(|(i, k_out)| {
                 *k_out = 0.0;
                 let ni = normal[i];
-                if ni == Vector3::zeros() {
+                if ni == Vector3::zeros() || dim == Dimension::One {
                     return;
                 }
-                let mut s = Matrix3::zeros();
-                let mut m = Matrix3::zeros();
+                // Tangent basis t₁ (, t₂) of the surface at i.
+                let t1 = if dim == Dimension::Two {
+                    Vector3::new(-ni.y, ni.x, 0.0)
+                } else {
+                    let a = if ni.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+                    (a - ni * ni.dot(&a)).normalize()
+                };
+                let t2 = ni.cross(&t1);
+                let mut s = Matrix2::zeros();
+                let mut m = Matrix2::zeros();
                 for &j in ctx.neighbours.of(i) {
                     let j = j as usize;
                     let nj = normal[j];
@@ -262,17 +337,68 @@ impl InterfaceField {
                     }
                     if let Some((r, f)) = pair(ctx, i, j) {
                         let v = p.mass[j] / p.density[j];
-                        s += (nj - ni) * (r * (f * v)).transpose();
-                        m += r * (r * (-f * v)).transpose();
+                        let dn = nj - ni;
+                        let (dn1, dn2) = (dn.dot(&t1), dn.dot(&t2));
+                        let (r1, r2) = (r.dot(&t1), r.dot(&t2));
+                        s += Matrix2::new(dn1 * r1, dn1 * r2, dn2 * r1, dn2 * r2) * (f * v);
+                        m += Matrix2::new(r1 * r1, r1 * r2, r2 * r1, r2 * r2) * (-f * v);
                     }
                 }
-                *k_out = match corrected_inverse(m, dim) {
-                    Some(minv) => (s * minv).trace(),
-                    None => {
-                        let tm = m.trace();
-                        if tm > 0.0 { d * s.trace() / tm } else { 0.0 }
+                let k_particle = if dim == Dimension::Two {
+                    if m[(0, 0)] > 0.0 { s[(0, 0)] / m[(0, 0)] } else { 0.0 }
+                } else {
+                    let tr = m.trace() / 2.0;
+                    match m.try_inverse() {
+                        Some(minv) if m.determinant() > 1e-3 * tr * tr => (s * minv).trace(),
+                        _ if tr > 0.0 => s.trace() / tr,
+                        _ => 0.0,
                     }
                 };
+                // Curvature of the interface, d̄ further out than the level set
+                // through the particle: 1/κ_s = 1/κ + d̄/(d − 1) (exact on spheres/circles).
+                let dx = (p.mass[i] / p.density[i]).powf(1.0 / d);
+                let depth = moments.mean_depth(p.smoothing_length[i] / dx) * dx;
+                let denom = 1.0 + k_particle * depth / (d - 1.0);
+                *k_out = if denom > 0.5 { k_particle / denom } else { k_particle };
+            });
+            // δ-weighted Shepard filter of κ over the valid-normal neighbours:
+            // removes the particle-scale noise of the raw estimate, which
+            // otherwise feeds a surface instability at fine resolution.
+            let (raw, delta) = (&self.raw_curvature, &self.area_density);
+            self.curvature.par_iter_mut().enumerate().for_each(|(i, k_out)| {
+                *k_out = 0.0;
+                // Particles below the normal threshold but with δ > 0 (the deeper
+                // layers of the band) get the filtered curvature of their
+                // neighbours, so that no part of Σ V δ = area is lost.
+                if delta[i] == 0.0 || p.flags[i].has(ParticleFlags::WALL) {
+                    return;
+                }
+                let hi = p.smoothing_length[i];
+                let own = raw[i] != 0.0;
+                let w0 = if own { ctx.kernel.w(0.0, hi, dim) * delta[i] * p.mass[i] / p.density[i] } else { 0.0 };
+                let (mut num, mut den) = (raw[i] * w0, w0);
+                for &j in ctx.neighbours.of(i) {
+                    let j = j as usize;
+                    if normal[j] == Vector3::zeros() || raw[j] == 0.0 || p.flags[j].has(ParticleFlags::WALL) {
+                        continue;
+                    }
+                    let r = ctx.domain.min_image(p.position[i] - p.position[j]).norm();
+                    let w = ctx.kernel.w(r, 0.5 * (hi + p.smoothing_length[j]), dim) * delta[j] * p.mass[j] / p.density[j];
+                    num += raw[j] * w;
+                    den += w;
+                }
+                *k_out = if den > 0.0 { num / den } else { 0.0 };
+            });
+            // Curved interface: the smoothed colour at a convex interface is below
+            // ½ by ½ κ m₂, so the one-sided band integrates to 1 + κ m₂; divide it out.
+            let mu2 = moments.tangent_moment;
+            let curvature = &self.curvature;
+            self.area_density.par_iter_mut().zip(self.inward_area_density.par_iter_mut()).enumerate().for_each(|(i, (d_out, s_out))| {
+                let f = 1.0 + curvature[i] * mu2 * p.smoothing_length[i];
+                if f > 0.5 && f != 1.0 {
+                    *d_out /= f;
+                    *s_out /= f;
+                }
             });
         }
         if needs.temperature_gradient {

@@ -23,16 +23,20 @@ use crate::source::{Force, StepContext};
 pub(crate) fn add_marangoni<K: Kernel>(ctx: &StepContext<'_, K>, field: &InterfaceField, acc: &mut [Vector3<f64>]) {
     let p = ctx.particles;
     acc.par_iter_mut().enumerate().for_each(|(i, a)| {
-        let n = field.normal[i];
-        if n == Vector3::zeros() {
+        // The direction of ∇c, also below the normal threshold (the deeper band
+        // layers carry part of the area; their δ is small where n̂ is noisy).
+        let s = field.inward_area_density[i];
+        let d = field.area_density[i];
+        if d == 0.0 {
             return;
         }
+        let n = s / d;
         let w = phase_weight(p, i);
         if w > 0.0 {
             let dsdt = ctx.materials[p.material[i] as usize].model.surface_tension_gradient_n_m_k(p.temperature[i]);
             let g = field.temperature_gradient[i];
             let gs = g - n * n.dot(&g);
-            *a += gs * (w * dsdt * field.area_density[i] / p.density[i]);
+            *a += gs * (w * dsdt * d / p.density[i]);
         }
     });
 }

@@ -8,7 +8,7 @@ use sph_core::kernel::Kernel;
 use sph_core::nalgebra::Vector3;
 use sph_core::{Domain, NeighbourSearch, Solver, StepContext};
 
-/// A test liquid with constant ρ, μ and a linear σ(T) = σ₀ + σ_T (T − 300 K)
+/// A test liquid with constant ρ, μ and a linear σ(T) = σ₀ + σ_T (T − 300 K) on [250, 750] K
 /// (solidus 200 K, liquidus 250 K: liquid at room temperature). Used where the
 /// built-in metals would make a test needlessly stiff (their σ/ρ and μ set a
 /// tiny capillary time step at affordable resolutions).
@@ -26,7 +26,7 @@ pub fn test_liquid(density_kg_m3: f64, viscosity_pa_s: f64, sigma_n_m: f64, dsig
         thermal_conductivity_w_m_k: Curve::Constant(1.0),
         specific_heat_j_kg_k: Curve::Constant(1000.0),
         dynamic_viscosity_pa_s: Curve::Constant(viscosity_pa_s),
-        surface_tension_n_m: Curve::table(vec![[300.0, sigma_n_m], [1300.0, sigma_n_m + 1000.0 * dsigma_dt_n_m_k]]),
+        surface_tension_n_m: Curve::table(vec![[250.0, sigma_n_m - 50.0 * dsigma_dt_n_m_k], [750.0, sigma_n_m + 450.0 * dsigma_dt_n_m_k]]),
         surface_tension_gradient_n_m_k: None,
         youngs_modulus_pa: Curve::Constant(1e9),
         poisson_ratio: 0.3,
