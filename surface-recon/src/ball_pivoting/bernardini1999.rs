@@ -61,8 +61,8 @@ fn unkey(k: u64) -> (u32, u32) {
     ((k >> 32) as u32, k as u32)
 }
 
-/// What one reconstruction did.
-#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize)]
+/// What one reconstruction did (triangles per radius: [`BallPivotWorkspace::triangles_per_radius`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
 pub struct ReconstructionStats {
     /// Input points.
     pub points: usize,
@@ -76,8 +76,6 @@ pub struct ReconstructionStats {
     pub boundary_edges: usize,
     /// Points used by no triangle (duplicates excluded).
     pub unused_points: usize,
-    /// Triangles added per radius, in the order of `params.radii`.
-    pub triangles_per_radius: Vec<usize>,
     /// Three-edge holes closed after the last radius (see [`BallPivotParams::fill_triangular_holes`]).
     pub filled_holes: usize,
 }
@@ -114,6 +112,7 @@ pub struct BallPivotWorkspace {
     boundary_sorted: Vec<(u32, u32)>,
     seed_nbrs: Vec<(f64, u32)>,
     triangles: Vec<[u32; 3]>,
+    per_radius: Vec<usize>,
     stats: ReconstructionStats,
 }
 
@@ -132,6 +131,11 @@ impl BallPivotWorkspace {
     /// The statistics of the last reconstruction.
     pub fn stats(&self) -> &ReconstructionStats {
         &self.stats
+    }
+
+    /// Triangles added with each radius of the last reconstruction, in the order of `params.radii`.
+    pub fn triangles_per_radius(&self) -> &[usize] {
+        &self.per_radius
     }
 }
 
@@ -197,10 +201,8 @@ pub fn reconstruct_into(
     ws.queue.clear();
     ws.boundary.clear();
     ws.triangles.clear();
-    ws.stats.triangles_per_radius.clear();
-    let mut stats = std::mem::take(&mut ws.stats);
-    stats.points = n;
-    stats.seeds = 0;
+    ws.per_radius.clear();
+    let mut stats = ReconstructionStats { points: n, ..Default::default() };
 
     for (r_index, &rho) in params.radii.iter().enumerate() {
         let before = ws.triangles.len();
@@ -208,7 +210,7 @@ pub fn reconstruct_into(
             let any_boundary = ws.boundary.iter().any(|k| ws.edges.get(k).is_some_and(|e| e.state == EdgeState::Boundary));
             let any_orphan = (0..n).any(|i| !ws.used[i] && !ws.dup[i]);
             if !any_boundary && !any_orphan {
-                stats.triangles_per_radius.push(0);
+                ws.per_radius.push(0);
                 continue;
             }
         }
@@ -251,14 +253,14 @@ pub fn reconstruct_into(
                 expand_front(ws, &mut pivoter);
             }
         }
-        stats.triangles_per_radius.push(ws.triangles.len() - before);
+        ws.per_radius.push(ws.triangles.len() - before);
     }
     stats.filled_holes = if params.fill_triangular_holes { fill_triangular_holes(ws) } else { 0 };
     stats.triangles = ws.triangles.len();
     stats.duplicate_points = ws.dup.iter().filter(|&&d| d).count();
     stats.unused_points = (0..n).filter(|&i| !ws.used[i] && !ws.dup[i]).count();
     stats.boundary_edges = ws.boundary.iter().filter(|k| ws.edges.get(k).is_some_and(|e| e.state == EdgeState::Boundary)).count();
-    ws.stats.clone_from(&stats);
+    ws.stats = stats;
     Ok(stats)
 }
 

@@ -1,0 +1,52 @@
+//! The per-step calls allocate nothing once their workspace has seen a cloud of the same size:
+//! a counting global allocator around the second call of `reconstruct_into`.
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use common::{CavityPlate, fibonacci_spacing, fibonacci_sphere};
+use surface_recon::nalgebra::Point3;
+use surface_recon::{BallPivotParams, BallPivotWorkspace, reconstruct_into};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn second_reconstruction_allocates_nothing() {
+    let plate = CavityPlate { n: [40, 32, 30], dx: 1.0, radius: 6.0, depth: 22.0, open: true };
+    let (pp, pn) = plate.surface();
+    let (sp, sn) = fibonacci_sphere(3000, 1.0, Point3::origin());
+    let plate_params = BallPivotParams::from_spacing(1.0);
+    let sphere_params = BallPivotParams::from_spacing(fibonacci_spacing(3000, 1.0));
+    let mut ws = BallPivotWorkspace::new();
+    // Warm up on both clouds (capacities grow to the larger of the two).
+    reconstruct_into(&pp, &pn, &plate_params, &mut ws).unwrap();
+    reconstruct_into(&sp, &sn, &sphere_params, &mut ws).unwrap();
+    for (name, p, n, params) in [("plate", &pp, &pn, &plate_params), ("sphere", &sp, &sn, &sphere_params)] {
+        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        let stats = reconstruct_into(p, n, params, &mut ws).unwrap();
+        let after = ALLOCATIONS.load(Ordering::SeqCst);
+        assert!(stats.triangles > 1000);
+        assert_eq!(after - before, 0, "{name}: {} allocations in a warm reconstruct_into", after - before);
+    }
+}
