@@ -21,8 +21,6 @@ pub enum Command {
     /// Inspect built-in materials and check custom material files.
     #[command(subcommand)]
     Materials(commands::materials::MaterialsCommand),
-    /// Mesh a PLY point cloud by ball pivoting (optionally detecting the free surface first).
-    Mesh(Box<commands::mesh::MeshArgs>),
     /// Fixed-capillary absorption study: trace the laser into a capillary mesh (paper Section 4.1).
     Absorb(Box<commands::absorb::AbsorbArgs>),
     /// Mesh a PLY point cloud by ball pivoting (optionally detecting the free surface first).
@@ -31,4 +29,6 @@ pub enum Command {
     Run(Box<commands::run::RunArgs>),
     /// Run the shipped validation cases and compare each error with its tolerance.
     Validate(commands::validate::ValidateArgs),
+    /// Serve ray-tracing requests over TCP for a weld running elsewhere (`tracer = "tcp://HOST:PORT"`).
+    RaytraceServer(commands::raytrace_server::RaytraceServerArgs),
 }

@@ -5,7 +5,7 @@
 pub mod absorb;
 pub mod materials;
 pub mod mesh;
-pub mod mesh;
+pub mod raytrace_server;
 pub mod run;
 pub mod validate;
 
@@ -16,10 +16,10 @@ use crate::error::AppError;
 pub fn dispatch(command: Command, out: &mut dyn std::io::Write) -> Result<(), AppError> {
     match command {
         Command::Materials(c) => materials::run(c, out),
-        Command::Mesh(a) => mesh::run(*a, out),
         Command::Absorb(a) => absorb::run(*a, out),
         Command::Mesh(a) => mesh::run(*a, out),
         Command::Run(a) => run::run(*a, out),
         Command::Validate(a) => validate::run(a, out),
+        Command::RaytraceServer(a) => raytrace_server::run(a, out),
     }
 }

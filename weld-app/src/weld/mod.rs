@@ -13,3 +13,4 @@
 pub mod capillary_trace;
 pub mod config;
 pub mod driver;
+pub mod report;
