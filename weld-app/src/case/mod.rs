@@ -400,6 +400,19 @@ pub struct CaseFile {
     pub probes: Vec<ProbeSection>,
     /// `[output]`.
     pub output: OutputSection,
+    /// `[free_surface]`: surface tension, Marangoni, recoil pressure, evaporation
+    /// (see `sph_core::free_surface::FreeSurfaceConfig`; absent: none of them).
+    #[serde(default)]
+    pub free_surface: Option<sph_core::free_surface::FreeSurfaceConfig>,
+    /// `[laser]` of a weld case (with `[raytracing]` and `[coupling]`).
+    #[serde(default)]
+    pub laser: Option<crate::weld::config::LaserSection>,
+    /// `[raytracing]` of a weld case.
+    #[serde(default)]
+    pub raytracing: Option<crate::weld::config::RayTracingSection>,
+    /// `[coupling]` of a weld case.
+    #[serde(default)]
+    pub coupling: Option<crate::weld::config::CouplingSection>,
 }
 
 /// A checked case, ready to build.

@@ -53,6 +53,9 @@ struct RunState {
     limit_counts: BTreeMap<String, u64>,
     wall_time_s: f64,
     initial_mass_kg: f64,
+    /// Free-surface and weld state (weld cases).
+    #[serde(default)]
+    hooks: crate::weld::hooks::HookState,
 }
 
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
@@ -165,7 +168,9 @@ fn write_rows(dir: &Path, case: &Case, state: &RunState) -> Result<(), AppError>
         text.push_str(r);
         text.push('\n');
     }
-    write_file(&dir.join("timeseries.csv"), text.as_bytes())
+    // Weld cases write their per-ray-tracing-call rows to timeseries.csv.
+    let name = if case.file.laser.is_some() { "sph_timeseries.csv" } else { "timeseries.csv" };
+    write_file(&dir.join(name), text.as_bytes())
 }
 
 fn checkpoint<K: Kernel>(dir: &Path, s: &Solver<K>, state: &RunState) -> Result<(), AppError> {
@@ -177,11 +182,12 @@ fn checkpoint<K: Kernel>(dir: &Path, s: &Solver<K>, state: &RunState) -> Result<
 }
 
 /// Runs a built case (generic over the kernel) into `args`' output folder.
-pub fn run_with<K: Kernel>(case: &Case, kernel: K, args: &RunArgs, out: &mut dyn Write) -> Result<(), AppError> {
+pub fn run_with<K: Kernel + 'static>(case: &Case, kernel: K, args: &RunArgs, out: &mut dyn Write) -> Result<(), AppError> {
     let stem = case.path.file_stem().and_then(|s| s.to_str()).unwrap_or("case").to_string();
     let dir = args.out.clone().or_else(|| args.restart.clone()).unwrap_or_else(|| PathBuf::from("results").join(&stem));
     std::fs::create_dir_all(&dir).map_err(|e| AppError::io(&dir, e))?;
     let mut s = case.build(kernel).map_err(other)?;
+    let mut hooks = crate::weld::hooks::install(case, &mut s)?;
     let o = &case.file.output;
     let snap_dt = o.snapshot_interval.0;
     let row_dt = o.timeseries_interval.map_or(snap_dt / 10.0, |d| d.0);
@@ -196,6 +202,7 @@ pub fn run_with<K: Kernel>(case: &Case, kernel: K, args: &RunArgs, out: &mut dyn
         let js = rdir.join("checkpoint.json");
         let text = std::fs::read(&js).map_err(|e| AppError::io(&js, e))?;
         let st: RunState = serde_json::from_slice(&text).map_err(|e| AppError::Usage(format!("{}: {e}", js.display())))?;
+        hooks.restore(st.hooks.clone());
         writeln!(out, "restarting {} from t = {:.6e} s (step {})", case.path.display(), s.time_s(), s.step_count())
             .map_err(|e| AppError::io("stdout", e))?;
         st
@@ -235,7 +242,12 @@ pub fn run_with<K: Kernel>(case: &Case, kernel: K, args: &RunArgs, out: &mut dyn
             status = "interrupted";
             break;
         }
-        let next_event = end.min(state.next_snapshot_s).min(state.next_row_s).min(state.next_checkpoint_s);
+        if let Err(e) = hooks.before_step(&s, &dir) {
+            error = Some(e.to_string());
+            status = "failed";
+            break;
+        }
+        let next_event = end.min(state.next_snapshot_s).min(state.next_row_s).min(state.next_checkpoint_s).min(hooks.next_event_s());
         let room = (next_event - s.time_s()).max(0.0);
         s.config_mut().time_step.max_dt_s = Some(user_max_dt.map_or(room, |m| m.min(room)));
         let info = match s.step() {
@@ -247,6 +259,11 @@ pub fn run_with<K: Kernel>(case: &Case, kernel: K, args: &RunArgs, out: &mut dyn
             }
         };
         s.config_mut().time_step.max_dt_s = user_max_dt;
+        if let Err(e) = hooks.after_step(&mut s, info.dt_s, &dir) {
+            error = Some(e.to_string());
+            status = "failed";
+            break;
+        }
         steps_here += 1;
         last_limit = info.limit;
         *state.limit_counts.entry(info.limit.to_string()).or_insert(0) += 1;
@@ -264,6 +281,7 @@ pub fn run_with<K: Kernel>(case: &Case, kernel: K, args: &RunArgs, out: &mut dyn
         if t + eps >= state.next_checkpoint_s {
             state.next_checkpoint_s += ck_dt;
             state.wall_time_s = wall0 + started.elapsed().as_secs_f64();
+            state.hooks = hooks.state();
             checkpoint(&dir, &s, &state)?;
         }
         bar.set_position(((t / end) * 1e6) as u64);
@@ -282,11 +300,13 @@ pub fn run_with<K: Kernel>(case: &Case, kernel: K, args: &RunArgs, out: &mut dyn
         if state.snapshots.last().is_none_or(|(t, _)| *t != s.time_s()) {
             snapshot(&dir, &s, &mut state)?;
         }
+        state.hooks = hooks.state();
         checkpoint(&dir, &s, &state)?;
     }
     write_rows(&dir, case, &state)?;
+    let extra = hooks.write_outputs(&s, &dir, state.wall_time_s)?;
     let d = s.diagnostics();
-    let summary = json!({
+    let mut summary = json!({
         "case": case.path.display().to_string(),
         "status": status,
         "error": error,
@@ -302,6 +322,9 @@ pub fn run_with<K: Kernel>(case: &Case, kernel: K, args: &RunArgs, out: &mut dyn
         "mass_conservation_relative_error": if state.initial_mass_kg > 0.0 { (d.mass_kg - state.initial_mass_kg) / state.initial_mass_kg } else { 0.0 },
         "snapshots": state.snapshots.len(),
     });
+    if let (Some(m), serde_json::Value::Object(e)) = (summary.as_object_mut(), extra) {
+        m.extend(e);
+    }
     write_file(&dir.join("summary.json"), &serde_json::to_vec_pretty(&summary).map_err(other)?)?;
     writeln!(
         out,

@@ -13,4 +13,5 @@
 pub mod capillary_trace;
 pub mod config;
 pub mod driver;
+pub mod hooks;
 pub mod report;

@@ -1,0 +1,204 @@
+//! What `weld-app run` adds around the plain SPH loop when a case has a
+//! `[free_surface]` section (surface tension, Marangoni, recoil, evaporation)
+//! and/or the weld sections `[laser]` + `[raytracing]` + `[coupling]`.
+
+use std::path::Path;
+
+use nalgebra::Point3;
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use sph_core::free_surface::{EvaporationLedger, EvaporationProbe, remove_evaporated};
+use sph_core::kernel::Kernel;
+use sph_core::solver::Solver;
+
+use super::driver::{WeldDriver, WeldSections, WeldState, validate_sections};
+use super::report;
+use crate::case::Case;
+use crate::error::AppError;
+use crate::output::cross_section::{CrossSection, plot_cross_section};
+
+/// Serialisable state of the hooks (saved in `checkpoint.json`).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct HookState {
+    /// The weld driver's state.
+    pub weld: Option<WeldState>,
+    /// Particles removed by evaporation.
+    pub evaporation: EvaporationLedger,
+    /// Cross-section PNGs written (their times in s).
+    pub cross_sections_done: Vec<f64>,
+}
+
+/// The hooks of one run.
+#[derive(Debug, Default)]
+pub struct RunHooks {
+    /// The weld driver (weld cases only).
+    pub weld: Option<WeldDriver>,
+    evaporation_probe: Option<EvaporationProbe>,
+    evaporation_on: bool,
+    /// Evaporated particles.
+    pub evaporation: EvaporationLedger,
+    cross_sections_done: Vec<f64>,
+}
+
+fn usage(e: impl std::fmt::Display) -> AppError {
+    AppError::Usage(e.to_string())
+}
+
+/// Installs the case's free-surface terms and weld driver on `solver`.
+pub fn install<K: Kernel + 'static>(case: &Case, solver: &mut Solver<K>) -> Result<RunHooks, AppError> {
+    let f = &case.file;
+    let path = case.path.display();
+    let mut hooks = RunHooks::default();
+    if let Some(fs) = &f.free_surface {
+        if f.physics.surface_losses && fs.evaporation {
+            return Err(usage(format!(
+                "{path}: [physics] surface_losses and [free_surface] evaporation both remove the evaporation heat: switch one off"
+            )));
+        }
+        hooks.evaporation_probe = fs.install(solver);
+        hooks.evaporation_on = fs.evaporation;
+    }
+    match (&f.laser, &f.raytracing, &f.coupling) {
+        (None, None, None) => {}
+        (Some(laser), Some(raytracing), Some(coupling)) => {
+            let sections = WeldSections { laser: laser.clone(), raytracing: raytracing.clone(), coupling: coupling.clone() };
+            let p = solver.particles();
+            let dx = solver.particle_spacing_m();
+            let metal: Vec<usize> = (0..p.len()).filter(|&i| !p.is_wall(i)).collect();
+            let first =
+                *metal.first().ok_or_else(|| usage(format!("{path}: a weld case needs a material block (no non-wall particles)")))?;
+            let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+            for &i in &metal {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(p.position[i][k] - 0.5 * dx);
+                    hi[k] = hi[k].max(p.position[i][k] + 0.5 * dx);
+                }
+            }
+            validate_sections(&sections, dx, lo, hi).map_err(|e| usage(format!("{path}: {e}")))?;
+            let material = solver.materials()[p.material[first] as usize].model.clone();
+            hooks.weld = Some(WeldDriver::new(sections, solver, material.as_ref(), lo[2])?);
+        }
+        _ => {
+            return Err(usage(format!(
+                "{path}: a weld case needs all three sections [laser], [raytracing] and [coupling] (or none of them)"
+            )));
+        }
+    }
+    Ok(hooks)
+}
+
+impl RunHooks {
+    /// Time of the next event the solver must land on (a ray-tracing call).
+    pub fn next_event_s(&self) -> f64 {
+        self.weld.as_ref().map_or(f64::INFINITY, |w| w.state.next_call_s)
+    }
+
+    /// Before a step (ray tracing when due).
+    pub fn before_step<K: Kernel>(&mut self, solver: &Solver<K>, dir: &Path) -> Result<(), AppError> {
+        if let Some(w) = &mut self.weld {
+            w.before_step(solver, dir)?;
+        }
+        Ok(())
+    }
+
+    /// After a step of `dt_s`: ledgers, evaporated particles, cross-sections.
+    pub fn after_step<K: Kernel>(&mut self, solver: &mut Solver<K>, dt_s: f64, dir: &Path) -> Result<(), AppError> {
+        if let Some(probe) = &self.evaporation_probe {
+            self.evaporation.book_flux(&probe.last(), dt_s);
+        }
+        if self.evaporation_on {
+            remove_evaporated(solver, &mut self.evaporation);
+        }
+        let Some(w) = &mut self.weld else { return Ok(()) };
+        w.after_step(dt_s);
+        let t = solver.time_s();
+        let due: Vec<f64> = w
+            .sections
+            .coupling
+            .cross_section_times
+            .iter()
+            .map(|d| d.0)
+            .filter(|&ts| t >= ts && !self.cross_sections_done.iter().any(|&done| done == ts))
+            .collect();
+        for ts in due {
+            self.cross_sections_done.push(ts);
+            let p = solver.particles();
+            let idx: Vec<usize> = (0..p.len()).filter(|&i| !p.is_wall(i)).collect();
+            let pos: Vec<Point3<f64>> = idx.iter().map(|&i| Point3::from(p.position[i])).collect();
+            let temp: Vec<f64> = idx.iter().map(|&i| p.temperature[i]).collect();
+            let fl: Vec<f64> = idx.iter().map(|&i| p.liquid_fraction[i]).collect();
+            let model = &solver.materials()[p.material[idx[0]] as usize].model;
+            let (verts, tris) = w.last_outcome().map_or((&[][..], &[][..]), |o| (&o.vertices[..], &o.triangles[..]));
+            let axis = w.sections.laser.axis_xy_m(t);
+            // the slab through the beam axis, snapped onto the particle lattice rows
+            let dx = solver.particle_spacing_m();
+            let y_row = pos.iter().map(|q| q.y).min_by(|a, b| (a - axis[1]).abs().total_cmp(&(b - axis[1]).abs())).unwrap_or(axis[1]);
+            let _ = dx;
+            let title = format!("t = {:.3} ms, {}", t * 1e3, w.sections.raytracing.variant_label());
+            let name = format!("cross_section_{:.3}ms.png", ts * 1e3);
+            plot_cross_section(
+                &dir.join(&name),
+                &CrossSection {
+                    positions_m: &pos,
+                    temperature_k: &temp,
+                    liquid_fraction: &fl,
+                    y_m: y_row,
+                    spacing_m: solver.particle_spacing_m(),
+                    t_min_k: model.solidus_k(),
+                    t_max_k: temp.iter().copied().fold(model.liquidus_k() + 1.0, f64::max),
+                    mesh_vertices: verts,
+                    mesh_triangles: tris,
+                    title: &title,
+                },
+            )
+            .map_err(|e| AppError::Other(Box::new(e)))?;
+        }
+        Ok(())
+    }
+
+    /// State for a checkpoint.
+    pub fn state(&self) -> HookState {
+        HookState {
+            weld: self.weld.as_ref().map(|w| w.state.clone()),
+            evaporation: self.evaporation,
+            cross_sections_done: self.cross_sections_done.clone(),
+        }
+    }
+
+    /// Restores a checkpointed state.
+    pub fn restore(&mut self, s: HookState) {
+        if let (Some(w), Some(ws)) = (&mut self.weld, s.weld) {
+            w.restore(ws);
+        }
+        self.evaporation = s.evaporation;
+        self.cross_sections_done = s.cross_sections_done;
+    }
+
+    /// Whether `timeseries.csv` holds the weld rows (weld cases).
+    pub fn owns_timeseries(&self) -> bool {
+        self.weld.is_some()
+    }
+
+    /// Writes the weld outputs (timeseries.csv, depth_power.png) and returns
+    /// the extra `summary.json` entries.
+    pub fn write_outputs<K: Kernel>(&self, solver: &Solver<K>, dir: &Path, wall_time_s: f64) -> Result<Value, AppError> {
+        let mut extra = serde_json::Map::new();
+        if self.evaporation_on || self.evaporation_probe.is_some() {
+            extra.insert("evaporation".into(), serde_json::to_value(self.evaporation).unwrap_or(Value::Null));
+        }
+        if let Some(w) = &self.weld {
+            report::write_timeseries(&dir.join("timeseries.csv"), &w.state.rows)?;
+            let label = w.sections.raytracing.variant_label();
+            report::plot_depth_and_power(
+                &dir.join("depth_power.png"),
+                &w.state.rows,
+                &format!("capillary depth and absorbed power ({label})"),
+            )?;
+            extra.insert(
+                "weld".into(),
+                report::summary(&w.state, solver, w.sections.laser.top_z.0, w.sections.coupling.quasi_steady_start.0, &label, wall_time_s),
+            );
+        }
+        Ok(Value::Object(extra))
+    }
+}
