@@ -24,22 +24,25 @@ fn bench(c: &mut Criterion) {
     let plate = CavityPlate { n: [400, 320, 210], dx: 0.005e-3, radius: 0.25e-3, depth: 1.0e-3, open: true };
     let (pp, pn) = plate.surface();
     let plate_params = BallPivotParams::from_spacing(plate.dx);
-    for threads in [1, 2] {
+    // Sequential algorithm (1 slab), and the slab mode with 2 slabs on 1 and 2 threads.
+    for (slabs, threads) in [(1, 1), (2, 1), (2, 2)] {
         let p = pool(threads);
         let mut ws = BallPivotWorkspace::new();
-        g.bench_function(format!("sphere_100k/{threads}t"), |b| {
-            b.iter(|| p.install(|| reconstruct_into(&sp, &sn, &sphere_params, &mut ws).expect("valid input").triangles))
+        let sphere = BallPivotParams { slabs, ..sphere_params.clone() };
+        let plate_p = BallPivotParams { slabs, ..plate_params.clone() };
+        g.bench_function(format!("sphere_100k/{slabs}slab_{threads}t"), |b| {
+            b.iter(|| p.install(|| reconstruct_into(&sp, &sn, &sphere, &mut ws).expect("valid input").triangles))
         });
-        g.bench_function(format!("cavity_plate_158k/{threads}t"), |b| {
-            b.iter(|| p.install(|| reconstruct_into(&pp, &pn, &plate_params, &mut ws).expect("valid input").triangles))
+        g.bench_function(format!("cavity_plate_158k/{slabs}slab_{threads}t"), |b| {
+            b.iter(|| p.install(|| reconstruct_into(&pp, &pn, &plate_p, &mut ws).expect("valid input").triangles))
         });
     }
     g.finish();
 
-    // Detection on all particles of a smaller plate (top 40 layers of a 200 × 160 plate, dx 0.01 mm).
+    // Detection on all particles of a 100 × 80 × 30 plate with a cavity (dx 0.02 mm, 237k particles).
     let mut g = c.benchmark_group("detection");
     g.sample_size(10);
-    let small = CavityPlate { n: [200, 160, 40], dx: 0.01e-3, radius: 0.25e-3, depth: 0.3e-3, open: false };
+    let small = CavityPlate { n: [100, 80, 30], dx: 0.02e-3, radius: 0.25e-3, depth: 0.4e-3, open: false };
     let (all, _) = small.particles();
     let det = Marrone2010::new(small.dx);
     for threads in [1, 2] {

@@ -288,3 +288,48 @@ fn jittered_plate_with_noisy_normals() {
     assert_eq!((d.non_manifold_edges, d.non_manifold_vertices, d.inconsistent_edges, d.boundary_loops), (0, 0, 0, 1), "{d:?}");
     assert_eq!((d.unused_points, d.components, d.euler_characteristic), (0, 1, 1));
 }
+
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(f)
+}
+
+/// Slab mode: clean topology like the sequential mode, and bit-identical output on 1 and 2 threads.
+#[test]
+fn slab_mode_is_clean_and_thread_count_independent() {
+    let plate = CavityPlate { n: [80, 32, 30], dx: 1.0, radius: 6.0, depth: 22.0, open: true };
+    let (pp, pn) = plate.surface();
+    let (sp, sn) = fibonacci_sphere(10_000, 1.0, Point3::origin());
+    let sphere_dx = fibonacci_spacing(10_000, 1.0);
+    for (name, pts, nrm, dx, closed) in [("plate", &pp, &pn, 1.0, false), ("sphere", &sp, &sn, sphere_dx, true)] {
+        for slabs in [2, 3] {
+            let params = BallPivotParams { slabs, ..BallPivotParams::from_spacing(dx) };
+            let (m1, s1) = in_pool(1, || reconstruct(pts, nrm, &params).unwrap());
+            let (m2, s2) = in_pool(2, || reconstruct(pts, nrm, &params).unwrap());
+            assert_eq!(m1.triangles, m2.triangles, "{name}, {slabs} slabs: thread count changed the mesh");
+            assert_eq!(s1, s2);
+            let d = diagnose(&m1);
+            println!("{name} {slabs} slabs: {s1:?}\n{d:?}");
+            assert_eq!((d.non_manifold_edges, d.non_manifold_vertices, d.inconsistent_edges, d.unused_points), (0, 0, 0, 0), "{d:?}");
+            assert_eq!(d.boundary_loops, if closed { 0 } else { 1 }, "{d:?}");
+            assert_eq!(d.euler_characteristic, if closed { 2 } else { 1 });
+            assert_eq!(outward_fraction(&m1, nrm), 1.0);
+        }
+    }
+}
+
+#[test]
+#[ignore = "full size (≈160k points) in slab mode, run with --ignored in release"]
+fn full_size_lattice_cavity_plate_slabs() {
+    let plate = full_plate();
+    let (pts, nrm) = plate.surface();
+    for slabs in [2, 4] {
+        let params = BallPivotParams { slabs, ..BallPivotParams::from_spacing(plate.dx) };
+        let (m1, _) = in_pool(1, || reconstruct(&pts, &nrm, &params).unwrap());
+        let (m2, s2) = in_pool(2, || reconstruct(&pts, &nrm, &params).unwrap());
+        assert_eq!(m1.triangles, m2.triangles);
+        let d = diagnose(&m2);
+        println!("{slabs} slabs: {s2:?}\n{d:?}");
+        assert_eq!((d.non_manifold_edges, d.non_manifold_vertices, d.inconsistent_edges, d.unused_points), (0, 0, 0, 0), "{d:?}");
+        assert_eq!((d.boundary_loops, d.euler_characteristic), (1, 1), "{d:?}");
+    }
+}

@@ -27,6 +27,7 @@
 use std::collections::VecDeque;
 
 use nalgebra::{Point3, Vector3};
+use rayon::prelude::*;
 
 use super::{BallPivotError, BallPivotParams};
 use crate::geometry::{V3, add, ball_center, cross, dist2, dot, norm2, scale, sub};
@@ -114,6 +115,9 @@ pub struct BallPivotWorkspace {
     triangles: Vec<[u32; 3]>,
     per_radius: Vec<usize>,
     stats: ReconstructionStats,
+    bounds: Vec<f64>,
+    slab_ws: Vec<BallPivotWorkspace>,
+    slab_index: Vec<Vec<u32>>,
 }
 
 impl BallPivotWorkspace {
@@ -193,6 +197,34 @@ pub fn reconstruct_into(
     }));
     ws.dup.clear();
     ws.dup.resize(n, false);
+    reset(ws);
+    let mut stats = ReconstructionStats { points: n, ..Default::default() };
+    ws.grid.build(&ws.pos, None, 2.0 * params.radii[0]);
+    mark_duplicates(ws, params.duplicate_tolerance * params.radii[0]);
+
+    // Slabs along the longest axis, each at least 8 largest radii wide.
+    let axis = (0..3).max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b]))).unwrap_or(0);
+    let extent = hi[axis] - lo[axis];
+    let rho_max = params.radii[params.radii.len() - 1];
+    let slabs = params.slabs.min((extent / (8.0 * rho_max)).floor() as usize).max(1);
+    if slabs <= 1 {
+        stats.seeds = run_radii(ws, params, false, true, None);
+    } else {
+        stats.seeds = reconstruct_slabs(ws, params, axis, lo[axis] - centre[axis], extent, slabs);
+        stats.seeds += run_radii(ws, params, true, false, None);
+    }
+    stats.filled_holes = if params.fill_triangular_holes { fill_triangular_holes(ws) } else { 0 };
+    stats.triangles = ws.triangles.len();
+    stats.duplicate_points = ws.dup.iter().filter(|&&d| d).count();
+    stats.unused_points = (0..n).filter(|&i| !ws.used[i] && !ws.dup[i]).count();
+    stats.boundary_edges = ws.boundary.iter().filter(|k| ws.edges.get(k).is_some_and(|e| e.state == EdgeState::Boundary)).count();
+    ws.stats = stats;
+    Ok(stats)
+}
+
+/// Clears the per-point state and the front (positions, normals and duplicates stay).
+fn reset(ws: &mut BallPivotWorkspace) {
+    let n = ws.pos.len();
     ws.used.clear();
     ws.used.resize(n, false);
     ws.front_count.clear();
@@ -202,10 +234,85 @@ pub fn reconstruct_into(
     ws.boundary.clear();
     ws.triangles.clear();
     ws.per_radius.clear();
-    let mut stats = ReconstructionStats { points: n, ..Default::default() };
+}
 
+/// Phase 1 of the slab mode: every slab is meshed on its own (in parallel), accepting only
+/// triangles whose ball lies inside the slab, so that no point of another slab could be in it.
+/// The slab meshes are then merged in slab order and their front edges become boundary edges,
+/// which the caller re-pivots over the whole cloud (phase 2, serial stitching). The result
+/// depends on the slab count, never on the number of threads. Returns the number of seeds.
+fn reconstruct_slabs(ws: &mut BallPivotWorkspace, params: &BallPivotParams, axis: usize, lo: f64, extent: f64, slabs: usize) -> usize {
+    let width = extent / slabs as f64;
+    ws.bounds.clear();
+    ws.bounds.extend((1..slabs).map(|k| lo + k as f64 * width));
+    if ws.slab_ws.len() < slabs {
+        ws.slab_ws.resize_with(slabs, BallPivotWorkspace::default);
+        ws.slab_index.resize_with(slabs, Vec::new);
+    }
+    for idx in &mut ws.slab_index {
+        idx.clear();
+    }
+    for i in 0..ws.pos.len() {
+        if !ws.dup[i] {
+            let k = ws.bounds.partition_point(|&b| b <= ws.pos[i][axis]);
+            ws.slab_index[k].push(i as u32);
+        }
+    }
+    {
+        let (pos, nrm, bounds) = (&ws.pos, &ws.nrm, &ws.bounds);
+        ws.slab_ws[..slabs].par_iter_mut().zip(ws.slab_index[..slabs].par_iter()).enumerate().for_each(|(k, (sub, idx))| {
+            sub.pos.clear();
+            sub.pos.extend(idx.iter().map(|&i| pos[i as usize]));
+            sub.nrm.clear();
+            sub.nrm.extend(idx.iter().map(|&i| nrm[i as usize]));
+            sub.dup.clear();
+            sub.dup.resize(idx.len(), false);
+            reset(sub);
+            if idx.is_empty() {
+                return;
+            }
+            let zone = Zone {
+                axis,
+                lo: if k == 0 { f64::NEG_INFINITY } else { bounds[k - 1] },
+                hi: bounds.get(k).copied().unwrap_or(f64::INFINITY),
+            };
+            sub.stats.seeds = run_radii(sub, params, false, false, Some(zone));
+        });
+    }
+    let mut seeds = 0;
+    for k in 0..slabs {
+        seeds += ws.slab_ws[k].stats.seeds;
+        for t in 0..ws.slab_ws[k].triangles.len() {
+            let tri = ws.slab_ws[k].triangles[t];
+            let idx = &ws.slab_index[k];
+            let g = [idx[tri[0] as usize], idx[tri[1] as usize], idx[tri[2] as usize]];
+            add_triangle(ws, g, false);
+        }
+    }
+    // Every edge still on the front becomes a boundary edge, in triangle order (deterministic).
+    for t in 0..ws.triangles.len() {
+        let tri = ws.triangles[t];
+        for e in 0..3 {
+            let k = key(tri[e], tri[(e + 1) % 3]);
+            if let Some(edge) = ws.edges.get_mut(&k)
+                && edge.state == EdgeState::Active
+            {
+                edge.state = EdgeState::Boundary;
+                ws.boundary.push(k);
+            }
+        }
+    }
+    seeds
+}
+
+/// The radius loop: for each radius, re-pivot the boundary edges (from the second radius on, or
+/// from the first if `repivot_first`), then seed on orphans. Returns the number of seeds.
+fn run_radii(ws: &mut BallPivotWorkspace, params: &BallPivotParams, repivot_first: bool, grid_ready: bool, zone: Option<Zone>) -> usize {
+    let n = ws.pos.len();
+    let mut seeds = 0;
     for (r_index, &rho) in params.radii.iter().enumerate() {
         let before = ws.triangles.len();
+        let repivot = r_index > 0 || repivot_first;
         if r_index > 0 {
             let any_boundary = ws.boundary.iter().any(|k| ws.edges.get(k).is_some_and(|e| e.state == EdgeState::Boundary));
             let any_orphan = (0..n).any(|i| !ws.used[i] && !ws.dup[i]);
@@ -214,13 +321,12 @@ pub fn reconstruct_into(
                 continue;
             }
         }
-        ws.grid.build(&ws.pos, None, 2.0 * rho);
-        if r_index == 0 {
-            mark_duplicates(ws, params.duplicate_tolerance * rho);
+        if !(r_index == 0 && grid_ready) {
+            ws.grid.build(&ws.pos, None, 2.0 * rho);
         }
-        let mut pivoter = Pivoter { rho, rho2: rho * rho };
+        let mut pivoter = Pivoter { rho, rho2: rho * rho, zone };
         // Re-pivot boundary edges with the larger ball first.
-        if r_index > 0 {
+        if repivot {
             std::mem::swap(&mut ws.boundary, &mut ws.boundary_next);
             ws.boundary.clear();
             for idx in 0..ws.boundary_next.len() {
@@ -231,7 +337,7 @@ pub fn reconstruct_into(
                     continue;
                 }
                 let ok = ball_center(&ws.pos[i as usize], &ws.pos[j as usize], &ws.pos[e.opp as usize], pivoter.rho2)
-                    .is_some_and(|c| pivoter.ball_is_empty(ws, &c, [i, j, e.opp]));
+                    .is_some_and(|c| pivoter.in_zone(&c) && pivoter.ball_is_empty(ws, &c, [i, j, e.opp]));
                 if ok {
                     if let Some(e) = ws.edges.get_mut(&k) {
                         e.state = EdgeState::Active;
@@ -249,19 +355,21 @@ pub fn reconstruct_into(
                 continue;
             }
             if find_seed(ws, &pivoter, s, params.seed_neighbours) {
-                stats.seeds += 1;
+                seeds += 1;
                 expand_front(ws, &mut pivoter);
             }
         }
         ws.per_radius.push(ws.triangles.len() - before);
     }
-    stats.filled_holes = if params.fill_triangular_holes { fill_triangular_holes(ws) } else { 0 };
-    stats.triangles = ws.triangles.len();
-    stats.duplicate_points = ws.dup.iter().filter(|&&d| d).count();
-    stats.unused_points = (0..n).filter(|&i| !ws.used[i] && !ws.dup[i]).count();
-    stats.boundary_edges = ws.boundary.iter().filter(|k| ws.edges.get(k).is_some_and(|e| e.state == EdgeState::Boundary)).count();
-    ws.stats = stats;
-    Ok(stats)
+    seeds
+}
+
+/// Slab of the slab mode: ball centres must keep the whole ball inside `lo ≤ x[axis] < hi`.
+#[derive(Debug, Clone, Copy)]
+struct Zone {
+    axis: usize,
+    lo: f64,
+    hi: f64,
 }
 
 /// Convenience: [`reconstruct_into`] with a fresh workspace, returning the mesh (all input points
@@ -306,9 +414,16 @@ fn mark_duplicates(ws: &mut BallPivotWorkspace, tol: f64) {
 struct Pivoter {
     rho: f64,
     rho2: f64,
+    zone: Option<Zone>,
 }
 
 impl Pivoter {
+    /// Whether a ball centred at `c` lies inside the slab (always true outside the slab mode).
+    #[inline]
+    fn in_zone(&self, c: &V3) -> bool {
+        self.zone.is_none_or(|z| c[z.axis] - self.rho >= z.lo && c[z.axis] + self.rho < z.hi)
+    }
+
     /// No non-duplicate point other than `except` strictly inside the ball (relative tolerance).
     fn ball_is_empty(&self, ws: &BallPivotWorkspace, c: &V3, except: [u32; 3]) -> bool {
         let lim = self.rho2 * (1.0 - EMPTY_BALL_REL);
@@ -325,7 +440,7 @@ impl Pivoter {
     }
 
     /// The first point hit by the ball pivoting about `i → j` away from `o`, if any.
-    fn pivot(&self, ws: &BallPivotWorkspace, i: u32, j: u32, o: u32) -> Option<u32> {
+    fn pivot(&self, ws: &BallPivotWorkspace, i: u32, j: u32, o: u32) -> Option<(u32, V3)> {
         let (pi, pj, po) = (&ws.pos[i as usize], &ws.pos[j as usize], &ws.pos[o as usize]);
         let c = ball_center(pi, pj, po, self.rho2)?;
         let m = scale(&add(pi, pj), 0.5);
@@ -342,7 +457,7 @@ impl Pivoter {
         let eps = (ANGLE_ARC_REL * self.rho / rc).min(1e-3);
         let reach = (rc + self.rho) * (1.0 + 1e-9);
         let reach2 = reach * reach;
-        let mut best: Option<(f64, u32)> = None;
+        let mut best: Option<(f64, u32, V3)> = None;
         ws.grid.for_each_within(&m, reach, |slot| {
             let p = &ws.grid.pos[slot];
             if dist2(p, &m) > reach2 {
@@ -361,13 +476,13 @@ impl Pivoter {
             let theta = theta.max(0.0);
             let better = match best {
                 None => true,
-                Some((bt, bk)) => theta < bt - eps || (theta <= bt + eps && k < bk),
+                Some((bt, bk, _)) => theta < bt - eps || (theta <= bt + eps && k < bk),
             };
             if better {
-                best = Some((theta, k));
+                best = Some((theta, k, ck));
             }
         });
-        best.map(|(_, k)| k)
+        best.map(|(_, k, c)| (k, c))
     }
 }
 
@@ -406,7 +521,7 @@ fn expand_front(ws: &mut BallPivotWorkspace, pv: &mut Pivoter) {
             continue;
         }
         let (i, j) = unkey(k);
-        let accepted = pv.pivot(ws, i, j, e.opp).filter(|&c| {
+        let accepted = pv.pivot(ws, i, j, e.opp).filter(|(_, centre)| pv.in_zone(centre)).map(|(c, _)| c).filter(|&c| {
             let cu = c as usize;
             if ws.used[cu] && ws.front_count[cu] == 0 {
                 return false; // internal vertex
@@ -471,7 +586,7 @@ fn find_seed(ws: &mut BallPivotWorkspace, pv: &Pivoter, s: u32, max_nbrs: usize)
                 continue;
             }
             let Some(c) = ball_center(&ps, &pj, &pk, pv.rho2) else { continue };
-            if !pv.ball_is_empty(ws, &c, [s, j, k]) {
+            if !pv.in_zone(&c) || !pv.ball_is_empty(ws, &c, [s, j, k]) {
                 continue;
             }
             add_triangle(ws, [s, j, k], true);

@@ -29,11 +29,16 @@ pub struct BallPivotParams {
     /// circumsphere holds another point for every radius, e.g. at a sharp rim) with one triangle
     /// when its normal agrees with the point normals.
     pub fill_triangular_holes: bool,
+    /// Slab mode: number of slabs along the longest axis (each at least 8 largest radii wide;
+    /// fewer if the cloud is too short). 1 = the classic sequential algorithm. With more, the
+    /// slabs are meshed in parallel (rayon) and stitched serially; the result depends on this
+    /// number only, never on the thread count.
+    pub slabs: usize,
 }
 
 impl Default for BallPivotParams {
     fn default() -> Self {
-        Self { radii: Vec::new(), seed_neighbours: 24, duplicate_tolerance: 1e-6, fill_triangular_holes: true }
+        Self { radii: Vec::new(), seed_neighbours: 24, duplicate_tolerance: 1e-6, fill_triangular_holes: true, slabs: 1 }
     }
 }
 
@@ -64,6 +69,9 @@ impl BallPivotParams {
             if index > 0 && value <= self.radii[index - 1] {
                 return Err(BallPivotError::UnsortedRadii { index, value, previous: self.radii[index - 1] });
             }
+        }
+        if self.slabs == 0 {
+            return Err(BallPivotError::InvalidParameter { name: "slabs", message: "must be at least 1".into() });
         }
         if self.seed_neighbours < 2 {
             return Err(BallPivotError::InvalidParameter { name: "seed_neighbours", message: "must be at least 2".into() });
