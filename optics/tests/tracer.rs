@@ -2,7 +2,6 @@
 //! exp(−λ_v L), integrating sphere A / (A + f(1 − A)), energy balance and
 //! bit-identical results for 1 and 2 threads on every case.
 
-use std::f64::consts::PI;
 use std::sync::Arc;
 
 use optics::fresnel::absorptance_unpolarized;
@@ -179,19 +178,17 @@ fn free_path_mean_is_one_over_lambda() {
 #[test]
 fn integrating_sphere_effective_absorptance() {
     // Lambertian walls, constant A, port fraction f = (1 − cos α)/2 of the
-    // sphere (computed from the mesh's facet areas, to remove the faceting
-    // error): A_eff = A / (A + f(1 − A)). Tolerance 4σ of the per-ray absorbed
-    // fraction (estimated from the sample) + 0.3 % faceting allowance.
+    // sphere: A_eff = A / (A + f(1 − A)). Tolerance 4σ of the per-ray absorbed
+    // fraction + 0.3 % allowance for the faceted (96 × 64) sphere.
     let radius = 1e-3;
     let alpha: f64 = 0.45;
     let mesh = sphere_with_port(radius, alpha, 96, 64);
     for a in [0.1, 0.5] {
         let s = scene(mesh.clone(), SurfaceOptics::fixed(a).unwrap());
-        let wall_area: f64 = s.areas_m2().iter().sum();
-        let rim = radius * alpha.sin();
-        // The port is the flat polygon closing the rim, a regular 96-gon.
-        let port_area = 0.5 * 96.0 * rim * rim * (2.0 * PI / 96.0).sin();
-        let f = port_area / (port_area + wall_area);
+        // f is the missing spherical cap's share of the sphere: a Lambertian
+        // emitter on a sphere irradiates it uniformly, so the flux leaving through
+        // the port is the cap's area fraction (not the flat disc's).
+        let f = 0.5 * (1.0 - alpha.cos());
         let mut cfg = TraceConfig::specular(20_000);
         cfg.reflection = Arc::new(Lambertian);
         cfg.termination.min_power_fraction = 1e-12;
@@ -324,4 +321,31 @@ impl optics::ReflectionModel for Leaky {
 fn reflection_check_rejects_penetration() {
     let e = optics::check::reflection_model(&Leaky, 2000, 1).unwrap_err();
     assert_eq!(e.property, "no penetration");
+}
+
+/// Long version of the integrating sphere (run with `cargo test -p optics -- --ignored`):
+/// 400 000 rays, A ∈ {0.05, 0.2, 0.9}, finer sphere; same 4σ + 0.3 % tolerance.
+#[test]
+#[ignore]
+fn integrating_sphere_high_precision() {
+    let radius = 1e-3;
+    let alpha: f64 = 0.35;
+    let around = 192;
+    let mesh = sphere_with_port(radius, alpha, around, 128);
+    for a in [0.05, 0.2, 0.9] {
+        let s = scene(mesh.clone(), SurfaceOptics::fixed(a).unwrap());
+        let f = 0.5 * (1.0 - alpha.cos());
+        let mut cfg = TraceConfig::specular(400_000);
+        cfg.reflection = Arc::new(Lambertian);
+        cfg.termination.min_power_fraction = 1e-12;
+        cfg.termination.max_reflections = 5000;
+        let mut beam = tilted_beam(0.0, BeamPolarization::Unpolarized);
+        beam.profile = BeamProfile::TopHat { diameter_m: 0.2e-3, definition: DiameterDefinition::OneOverESquared };
+        let r = trace(&s, &beam, &cfg, 55).unwrap();
+        let expect = a / (a + f * (1.0 - a));
+        let got = r.power_absorbed_w / r.power_in_w;
+        let sigma = (expect * (1.0 - expect) / cfg.rays as f64).sqrt();
+        assert!((got - expect).abs() < 4.0 * sigma + 3e-3 * expect, "A = {a}: {got} vs {expect} ± {sigma}");
+        assert!(r.balance_residual() < 1e-9);
+    }
 }
