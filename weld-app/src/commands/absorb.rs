@@ -548,8 +548,11 @@ pub fn config_of(s: &AbsorbSettings) -> Result<TraceConfig, AppError> {
     Ok(TraceConfig { rays: s.rays, reflection, volume, termination, record_paths: 0 })
 }
 
+/// Vertices (m) and triangles of a mesh.
+pub type MeshData = (Vec<optics::nalgebra::Point3<f64>>, Vec<[u32; 3]>);
+
 /// The capillary mesh (file or synthetic), in m.
-pub fn mesh_of(s: &AbsorbSettings) -> Result<(Vec<optics::nalgebra::Point3<f64>>, Vec<[u32; 3]>), AppError> {
+pub fn mesh_of(s: &AbsorbSettings) -> Result<MeshData, AppError> {
     if let Some(p) = &s.mesh {
         let m = surface_recon::read_mesh(p).map_err(|e| AppError::Other(Box::new(e)))?;
         return Ok((m.vertices, m.triangles));
