@@ -355,6 +355,30 @@ impl Scene {
         self.states.copy_from_slice(states);
         Ok(())
     }
+    /// Sets every triangle's state from its temperature: liquid at or above
+    /// `solidus_k` (the melt wets the wall), solid below.
+    ///
+    /// ```
+    /// use optics::nalgebra::Point3;
+    /// use optics::materials::OpticalState;
+    /// let v = vec![Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 0.0, 0.0), Point3::new(0.0, 1.0, 0.0)];
+    /// let mut s = optics::Scene::new(v, vec![[0, 1, 2]], optics::SurfaceOptics::fixed(0.5).unwrap(), Default::default()).unwrap();
+    /// s.set_states_from_temperatures(&[500.0], 933.0).unwrap();
+    /// assert_eq!(s.state(0), OpticalState::Solid);
+    /// ```
+    pub fn set_states_from_temperatures(&mut self, temperatures_k: &[f64], solidus_k: f64) -> Result<(), SceneError> {
+        if temperatures_k.len() != self.triangles.len() {
+            return Err(SceneError::StateCount { expected: self.triangles.len(), got: temperatures_k.len() });
+        }
+        for (s, &t) in self.states.iter_mut().zip(temperatures_k) {
+            *s = if t >= solidus_k { OpticalState::Liquid } else { OpticalState::Solid };
+        }
+        Ok(())
+    }
+    /// The optical state of triangle `t`.
+    pub fn state(&self, t: usize) -> OpticalState {
+        self.states[t]
+    }
     /// Replaces the surface optics.
     pub fn set_optics(&mut self, optics: SurfaceOptics) {
         self.optics = optics;

@@ -349,3 +349,26 @@ fn integrating_sphere_high_precision() {
         assert!(r.balance_residual() < 1e-9);
     }
 }
+
+#[test]
+fn per_triangle_state_selects_solid_or_liquid_index() {
+    // Plate of two triangles, solid and liquid Al: a top-hat beam centred on the
+    // diagonal splits evenly, so P_abs = P (A_solid + A_liquid)/2 at normal
+    // incidence, to the stratified sampling error (< 1 % of the difference, 4σ binomial).
+    let al = materials::MaterialRegistry::with_builtins().get("Al").unwrap();
+    let surf = SurfaceOptics::from_material(al.as_ref(), 1070e-9).unwrap();
+    let mut s = scene(flat_plate(0.01, -1e-4), surf);
+    s.set_states_from_temperatures(&[300.0, 1000.0], al.solidus_k()).unwrap();
+    assert_eq!(s.state(0), materials::OpticalState::Solid);
+    assert_eq!(s.state(1), materials::OpticalState::Liquid);
+    let beam = tilted_beam(0.0, BeamPolarization::Unpolarized);
+    let r = trace(&s, &beam, &TraceConfig::specular(20_000), 3).unwrap();
+    let a = |resp: &optics::SurfaceResponse| optics::fresnel::absorptance_normal(resp.index().unwrap());
+    let (a_s, a_l) = (a(&surf.solid), a(&surf.liquid));
+    // Share of rays on triangle 1 (the liquid one).
+    let q = r.absorbed_w[1] / a_l / beam.power_w;
+    let sigma = (0.25f64 / 20_000.0).sqrt();
+    assert!((q - 0.5).abs() < 4.0 * sigma, "{q}");
+    assert!((r.absorbed_w[0] / beam.power_w - (1.0 - q) * a_s).abs() < 1e-12);
+    assert!(s.set_states_from_temperatures(&[300.0], 900.0).is_err());
+}
