@@ -48,3 +48,8 @@ fn poiseuille_startup_within_2_percent() {
 fn dam_break_front_within_5_percent_of_martin_moyce() {
     report(&sph_core::validation::DamBreak::fast().run(&WendlandC2).unwrap());
 }
+
+#[test]
+fn rosenthal_isotherm_within_5_percent() {
+    report(&sph_core::validation::RosenthalThickPlate::fast().run(&WendlandC2).unwrap());
+}

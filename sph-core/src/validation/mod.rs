@@ -19,6 +19,7 @@ mod dam_break;
 mod hydrostatic;
 mod math;
 mod poiseuille;
+mod rosenthal;
 mod stefan;
 
 pub use conduction::{ConductionErf1d, GaussianPulse3d};
@@ -27,6 +28,7 @@ pub use dam_break::{DamBreak, MARTIN_MOYCE_N2_2};
 pub use hydrostatic::HydrostaticColumn;
 pub use math::{erf, erfc, stefan_lambda};
 pub use poiseuille::PoiseuilleStartup;
+pub use rosenthal::RosenthalThickPlate;
 pub use stefan::StefanOnePhase;
 
 use serde::{Deserialize, Serialize};
@@ -119,6 +121,8 @@ pub enum ValidationCase {
     PoiseuilleStartup(PoiseuilleStartup),
     /// 2D dam break against Martin & Moyce (1952).
     DamBreak(DamBreak),
+    /// Rosenthal moving point source on a thick plate.
+    RosenthalThickPlate(RosenthalThickPlate),
 }
 
 impl ValidationCase {
@@ -131,6 +135,7 @@ impl ValidationCase {
             ValidationCase::HydrostaticColumn(HydrostaticColumn::fast()),
             ValidationCase::PoiseuilleStartup(PoiseuilleStartup::fast()),
             ValidationCase::DamBreak(DamBreak::fast()),
+            ValidationCase::RosenthalThickPlate(RosenthalThickPlate::fast()),
         ]
     }
 
@@ -150,6 +155,7 @@ impl ValidationCase {
             ValidationCase::HydrostaticColumn(_) => "hydrostatic-column",
             ValidationCase::PoiseuilleStartup(_) => "poiseuille-startup",
             ValidationCase::DamBreak(_) => "dam-break",
+            ValidationCase::RosenthalThickPlate(_) => "rosenthal-thick-plate",
         }
     }
 }
@@ -163,6 +169,7 @@ pub fn run_case<K: Kernel + Clone>(case: &ValidationCase, kernel: &K) -> Result<
         ValidationCase::HydrostaticColumn(c) => c.run(kernel),
         ValidationCase::PoiseuilleStartup(c) => c.run(kernel),
         ValidationCase::DamBreak(c) => c.run(kernel),
+        ValidationCase::RosenthalThickPlate(c) => c.run(kernel),
     }
 }
 
