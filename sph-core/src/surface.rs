@@ -43,3 +43,49 @@ pub fn detect_surface<K: Kernel>(kernel: &K, particles: &mut Particles, neighbou
         *n = if on { -g / gn } else { Vector3::zeros() };
     });
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Shape, ShapeOp};
+    use crate::kernel::{Dimension, WendlandC2};
+    use crate::solver::{BlockSpec, MaterialSlot, Solver};
+    use crate::validation::ConstantMaterial;
+    use crate::{SolverConfig, TaitEos};
+
+    #[test]
+    fn flat_block_flags_one_layer_with_outward_normals() {
+        let dx = 0.1;
+        let mut domain = Domain::new(Dimension::Three, Vector3::new(0.0, 0.0, -0.1), Vector3::new(2.0, 2.0, 1.2));
+        domain.periodic = [true, true, false];
+        let mut cfg = SolverConfig::new(domain.clone());
+        cfg.fluid = false;
+        let slot = MaterialSlot { model: std::sync::Arc::new(ConstantMaterial::solid(1000.0, 1.0, 1000.0)), eos: TaitEos::default() };
+        let mut s = Solver::new(WendlandC2, cfg, vec![slot], dx, 1.3).unwrap();
+        let block = Shape::Box { min_m: Vector3::zeros(), max_m: Vector3::new(2.0, 2.0, 1.0) };
+        s.add_block(&BlockSpec {
+            material: 0,
+            shapes: vec![(ShapeOp::Fill, block)],
+            temperature_k: 300.0,
+            velocity_m_s: Vector3::zeros(),
+            wall: false,
+            fixed_temperature: false,
+        })
+        .unwrap();
+        let cutoff = 2.0 * s.smoothing_length_m();
+        let mut ns = NeighbourSearch::new(0.0);
+        ns.update(&domain, &s.particles().position, cutoff);
+        let mut p = s.particles().clone();
+        detect_surface(&WendlandC2, &mut p, &ns, &domain, 0.35);
+        for i in 0..p.len() {
+            let z = p.position[i].z;
+            let flagged = p.flags[i].has(ParticleFlags::SURFACE);
+            // Top (z = 0.95) and bottom (z = 0.05) layers are free surfaces; the rest is bulk.
+            let expect = z > 0.9 || z < 0.1;
+            assert_eq!(flagged, expect, "particle at z = {z}");
+            if z > 0.9 {
+                assert!((p.normal[i] - Vector3::z()).norm() < 1e-9, "top normal {:?}", p.normal[i]);
+            }
+        }
+    }
+}
