@@ -354,6 +354,14 @@ fn run_radii(ws: &mut BallPivotWorkspace, params: &BallPivotParams, repivot_firs
             if ws.used[s as usize] || ws.dup[s as usize] {
                 continue;
             }
+            // Slab mode: no seeds within 3ρ of a slab border (their balls would mostly leave the
+            // slab; those points are reached by pivoting, or seeded in the stitching pass).
+            if let Some(z) = zone {
+                let x = ws.pos[s as usize][z.axis];
+                if x - 3.0 * rho < z.lo || x + 3.0 * rho >= z.hi {
+                    continue;
+                }
+            }
             if find_seed(ws, &pivoter, s, params.seed_neighbours) {
                 seeds += 1;
                 expand_front(ws, &mut pivoter);
