@@ -99,10 +99,7 @@ impl Bvh {
             centroids.push([(a.x + b.x + c.x) / 3.0, (a.y + b.y + c.y) / 3.0, (a.z + b.z + c.z) / 3.0]);
         }
         let mut order: Vec<u32> = (0..n as u32).collect();
-        let mut nodes = Vec::with_capacity(2 * n.max(1));
-        if n > 0 {
-            build_recursive(&mut nodes, &mut order, 0, n, &boxes, &centroids, 0);
-        }
+        let nodes = if n > 0 { build_subtree(&mut order, 0, &boxes, &centroids, 0) } else { Vec::new() };
         let tris = order
             .iter()
             .map(|&k| {
@@ -130,24 +127,15 @@ fn bounds_of(order: &[u32], boxes: &[Aabb]) -> Aabb {
     b
 }
 
-fn build_recursive(
-    nodes: &mut Vec<Node>,
-    order: &mut [u32],
-    start: usize,
-    end: usize,
-    boxes: &[Aabb],
-    centroids: &[[f64; 3]],
-    depth: usize,
-) {
-    let me = nodes.len();
-    let bb = bounds_of(&order[start..end], boxes);
-    nodes.push(Node { min: bb.min, max: bb.max, offset: start as u32, count: (end - start) as u32 });
-    let count = end - start;
+/// Chooses the binned-SAH split of `order` (bounds `bb`) and partitions it;
+/// returns the size of the left part, or `None` to make a leaf.
+fn choose_split(order: &mut [u32], bb: &Aabb, boxes: &[Aabb], centroids: &[[f64; 3]], depth: usize) -> Option<usize> {
+    let count = order.len();
     if count <= MAX_LEAF || depth >= MAX_DEPTH {
-        return;
+        return None;
     }
     let mut cb = Aabb::EMPTY;
-    for &k in &order[start..end] {
+    for &k in &order[..] {
         cb.grow_point(&centroids[k as usize]);
     }
     // Binned SAH over the three axes.
@@ -161,7 +149,7 @@ fn build_recursive(
         let scale = BINS as f64 / extent;
         let mut bin_box = [Aabb::EMPTY; BINS];
         let mut bin_count = [0usize; BINS];
-        for &k in &order[start..end] {
+        for &k in &order[..] {
             let b = (((centroids[k as usize][axis] - lo) * scale) as usize).min(BINS - 1);
             bin_count[b] += 1;
             bin_box[b].grow(&boxes[k as usize]);
@@ -193,12 +181,12 @@ fn build_recursive(
     let leaf_cost = bb.half_area() * count as f64;
     let mid = if best.0.is_finite() {
         if best.0 >= leaf_cost && count <= 4 * MAX_LEAF {
-            return; // splitting does not pay: keep the leaf
+            return None; // splitting does not pay: keep the leaf
         }
         let (axis, split) = (best.1, best.2);
         let lo = cb.min[axis];
         let scale = BINS as f64 / (cb.max[axis] - lo);
-        let slice = &mut order[start..end];
+        let slice = &mut order[..];
         let mut i = 0;
         let mut j = slice.len();
         while i < j {
@@ -210,16 +198,56 @@ fn build_recursive(
                 slice.swap(i, j);
             }
         }
-        start + i
+        i
     } else {
         // All centroids coincide: split the list in half.
-        start + count / 2
+        count / 2
+    };
+    Some(mid)
+}
+
+/// Subtrees with more triangles than this are built in parallel (rayon::join);
+/// the tree does not depend on the thread count.
+const PARALLEL_BUILD: usize = 4096;
+
+/// Builds the subtree over `order` (whose first triangle has index `base` in
+/// the final order) into a fresh vector with subtree-local node indices.
+fn build_subtree(order: &mut [u32], base: usize, boxes: &[Aabb], centroids: &[[f64; 3]], depth: usize) -> Vec<Node> {
+    if order.len() <= PARALLEL_BUILD {
+        let mut nodes = Vec::with_capacity(order.len());
+        build_recursive(&mut nodes, order, base, boxes, centroids, depth);
+        return nodes;
+    }
+    let bb = bounds_of(order, boxes);
+    let me = Node { min: bb.min, max: bb.max, offset: base as u32, count: order.len() as u32 };
+    let Some(mid) = choose_split(order, &bb, boxes, centroids, depth) else {
+        return vec![me];
+    };
+    let (lo, hi) = order.split_at_mut(mid);
+    let (left, right) =
+        rayon::join(|| build_subtree(lo, base, boxes, centroids, depth + 1), || build_subtree(hi, base + mid, boxes, centroids, depth + 1));
+    let mut nodes = Vec::with_capacity(1 + left.len() + right.len());
+    nodes.push(Node { offset: (1 + left.len()) as u32, count: 0, ..me });
+    let shift = |n: &Node, by: usize| if n.count == 0 { Node { offset: n.offset + by as u32, ..*n } } else { *n };
+    nodes.extend(left.iter().map(|n| shift(n, 1)));
+    nodes.extend(right.iter().map(|n| shift(n, 1 + left.len())));
+    nodes
+}
+
+/// Sequential build of the subtree over `order` (first triangle index `base`),
+/// appending to `nodes` (whose indices are local to the vector).
+fn build_recursive(nodes: &mut Vec<Node>, order: &mut [u32], base: usize, boxes: &[Aabb], centroids: &[[f64; 3]], depth: usize) {
+    let me = nodes.len();
+    let bb = bounds_of(order, boxes);
+    nodes.push(Node { min: bb.min, max: bb.max, offset: base as u32, count: order.len() as u32 });
+    let Some(mid) = choose_split(order, &bb, boxes, centroids, depth) else {
+        return;
     };
     nodes[me].count = 0;
-    build_recursive(nodes, order, start, mid, boxes, centroids, depth + 1);
-    let right = nodes.len();
-    nodes[me].offset = right as u32;
-    build_recursive(nodes, order, mid, end, boxes, centroids, depth + 1);
+    let (lo, hi) = order.split_at_mut(mid);
+    build_recursive(nodes, lo, base, boxes, centroids, depth + 1);
+    nodes[me].offset = nodes.len() as u32;
+    build_recursive(nodes, hi, base + mid, boxes, centroids, depth + 1);
 }
 
 /// Entry distance of the ray into the node's box, or ∞ when it misses it or

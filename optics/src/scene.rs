@@ -443,22 +443,22 @@ impl Scene {
     }
 }
 
+/// Up to two (triangle, same direction as the sorted key) uses of an edge, and the use count.
+type EdgeUses = ([(u32, bool); 2], u8);
+
 /// Checks (and optionally repairs) the orientation; returns the number of flipped triangles.
 fn orient(triangles: &mut [[u32; 3]], active: &[u32], areas: &[f64], repair: bool) -> Result<usize, SceneError> {
-    // Undirected edge → up to two (triangle, same_direction_as_key) uses.
-    let mut edges: HashMap<(u32, u32), [(u32, bool); 2]> = HashMap::with_capacity(active.len() * 3 / 2 + 1);
-    let mut uses: HashMap<(u32, u32), u8> = HashMap::with_capacity(active.len() * 3 / 2 + 1);
+    // Undirected edge → (up to two (triangle, same_direction_as_key) uses, use count).
+    let mut edges: HashMap<(u32, u32), EdgeUses> = HashMap::with_capacity(active.len() * 3 / 2 + 1);
     for &t in active {
         let tri = triangles[t as usize];
         for k in 0..3 {
             let (a, b) = (tri[k], tri[(k + 1) % 3]);
-            let key = (a.min(b), a.max(b));
-            let c = uses.entry(key).or_insert(0);
-            let e = edges.entry(key).or_insert([(u32::MAX, false); 2]);
-            if (*c as usize) < 2 {
-                e[*c as usize] = (t, a < b);
+            let e = edges.entry((a.min(b), a.max(b))).or_insert(([(u32::MAX, false); 2], 0));
+            if (e.1 as usize) < 2 {
+                e.0[e.1 as usize] = (t, a < b);
             }
-            *c = c.saturating_add(1);
+            e.1 = e.1.saturating_add(1);
         }
     }
     if !repair {
@@ -468,8 +468,8 @@ fn orient(triangles: &mut [[u32; 3]], active: &[u32], areas: &[f64], repair: boo
             for k in 0..3 {
                 let (a, b) = (tri[k], tri[(k + 1) % 3]);
                 let key = (a.min(b), a.max(b));
-                let e = edges[&key];
-                if uses[&key] == 2 && e[0].1 == e[1].1 {
+                let (e, uses) = edges[&key];
+                if uses == 2 && e[0].1 == e[1].1 {
                     let (f, s) = (e[0].0.min(e[1].0), e[0].0.max(e[1].0));
                     return Err(SceneError::InconsistentOrientation { first: f as usize, second: s as usize, a, b });
                 }
@@ -481,8 +481,8 @@ fn orient(triangles: &mut [[u32; 3]], active: &[u32], areas: &[f64], repair: boo
     let n = triangles.len();
     let mut parity: Vec<i8> = vec![-1; n]; // -1 unvisited, 0 keep relative, 1 flip relative
     let mut adjacency: Vec<Vec<(u32, bool)>> = vec![Vec::new(); n]; // (neighbour, same_direction)
-    for (key, e) in &edges {
-        if uses[key] == 2 {
+    for (e, uses) in edges.values() {
+        if *uses == 2 {
             let same = e[0].1 == e[1].1;
             adjacency[e[0].0 as usize].push((e[1].0, same));
             adjacency[e[1].0 as usize].push((e[0].0, same));
