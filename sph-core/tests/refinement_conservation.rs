@@ -20,6 +20,7 @@ fn config(dx0: f64, levels: usize, zones: Vec<ZoneShape>, reference: Vector3<f64
         velocity_m_s: v,
         interval_steps: 1,
         merge_hysteresis: 0.5,
+        grading_width: 3.0,
         allow_molten: false,
     }
 }
@@ -46,7 +47,7 @@ fn check_invariants(p: &Particles, domain: &Domain, refiner: &Refiner, time_s: f
     let z = refiner.zones();
     for i in 0..p.len() {
         assert!(domain.contains(&p.position[i]), "particle {} inside the domain", p.id[i]);
-        let level = z.level_of(p.smoothing_length[i]).expect("h on the hierarchy");
+        let level = z.level_of_volume(p.mass[i] / p.density[i]).expect("volume on the hierarchy");
         assert!(!z.must_split(&p.position[i], level, time_s), "particle {} at level {level} is refined enough", p.id[i]);
     }
 }

@@ -9,7 +9,9 @@
 //! abrupt factor-2 jump of h (see `sph-core/README.md`, "Multilevel
 //! refinement"). The issue-tolerance checks are therefore `#[ignore]`d as known
 //! failures; the default suite checks what holds: exact energy conservation
-//! across the level boundary and the error ordering.
+//! across the level boundary. (Grading h over 3 coarse spacings,
+//! `grading_width = 3`, makes it worse: 4.7 %, because it enlarges h in the
+//! fine half.)
 
 use sph_core::kernel::WendlandC2;
 use sph_core::refinement::validation::RefinedGaussianPulse;

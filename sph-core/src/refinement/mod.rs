@@ -18,7 +18,9 @@
 //! so momentum and energy are conserved by the interaction too.
 //!
 //! Only solid particles split or merge by default (see [`Refiner`] for the
-//! rules and why).
+//! rules and why). Levels are identified by the particle volume m/ρ; h may be
+//! graded smoothly across level boundaries ([`RefinementConfig::grading_width`],
+//! off by default). Validation cases: [`validation`].
 //!
 //! Entry points: [`RefinementConfig`] (the case file's `[refinement]` table),
 //! [`Refiner::for_solver`], [`Refiner::add_refined_block`],
@@ -40,7 +42,7 @@
 //!     enabled: true, finest_spacing_m: 2e-5, levels: 2,
 //!     zones: vec![ZoneShape::Box { min_offset_m: Vector3::repeat(-6e-5), max_offset_m: Vector3::repeat(6e-5) }],
 //!     reference_point_m: Vector3::new(8e-5, 1.6e-4, 1.6e-4), velocity_m_s: Vector3::new(0.5, 0.0, 0.0),
-//!     interval_steps: 1, merge_hysteresis: 0.5, allow_molten: false,
+//!     interval_steps: 1, merge_hysteresis: 0.5, grading_width: 0.0, allow_molten: false,
 //! };
 //! let mut refiner = Refiner::for_solver(&refinement, &s).unwrap();
 //! let block = BlockSpec { material: 0, shapes: vec![(ShapeOp::Fill, Shape::Box { min_m: Vector3::zeros(), max_m: Vector3::repeat(l) })],

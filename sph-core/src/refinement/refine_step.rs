@@ -1,5 +1,6 @@
 //! The between-steps refinement driver with a reusable workspace.
 
+use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use super::config::{RefinementConfig, RefinementConfigError};
@@ -70,6 +71,9 @@ const REFUSED_MOLTEN: u8 = 3;
 #[derive(Clone, Debug, Default)]
 struct RefineWorkspace {
     action: Vec<u8>,
+    level: Vec<u8>,
+    grid: Vec<(u64, u32)>,
+    h_new: Vec<f64>,
     keys: Vec<(u64, u32)>,
     remove: Vec<bool>,
     members: Vec<usize>,
@@ -79,8 +83,9 @@ struct RefineWorkspace {
 /// spacing follows the moving [`RefinementZones`].
 ///
 /// Rules (checked by the tests in `sph-core/tests/refinement_*.rs`):
-/// * Only non-wall, non-fixed-temperature particles whose smoothing length is on
-///   the hierarchy (h = 2^k h₀ within 1 %) take part.
+/// * Only non-wall, non-fixed-temperature particles whose volume m/ρ is on the
+///   hierarchy (dx_k^d within a factor 2^(±d/4)) take part; walls and
+///   fixed-temperature blocks are refined once, in [`Refiner::add_refined_block`].
 /// * Only **solid** particles split or merge (unless `allow_molten`): the solver
 ///   holds solid particles on their lattice sites, so splits land exactly on the
 ///   finer lattice and siblings stay exactly 2^d to a parent cell. Molten
@@ -105,6 +110,7 @@ pub struct Refiner {
     zones: RefinementZones,
     ws: RefineWorkspace,
     totals: RefineStats,
+    setup_first_id: Option<u64>,
 }
 
 impl Refiner {
@@ -114,6 +120,7 @@ impl Refiner {
             zones: RefinementZones::new(config, smoothing_ratio, dim)?,
             ws: RefineWorkspace::default(),
             totals: RefineStats::default(),
+            setup_first_id: None,
         })
     }
 
@@ -213,7 +220,7 @@ impl Refiner {
             for x in &pts {
                 p.push(ParticleInit {
                     position: domain.wrap(*x),
-                    velocity: if block.wall { nalgebra::Vector3::zeros() } else { block.velocity_m_s },
+                    velocity: if block.wall { Vector3::zeros() } else { block.velocity_m_s },
                     mass_kg: rho * vol,
                     density_kg_m3: rho,
                     enthalpy_j_kg: h,
@@ -224,20 +231,25 @@ impl Refiner {
             }
         }
         solver.update_thermodynamics();
-        if !block.wall && !block.fixed_temperature {
+        // Set-up refinement: walls and fixed-temperature blocks are refined
+        // once here (they stay at their level afterwards) and the phase rule
+        // does not apply. Only the new particles are touched.
+        {
             let p = solver.particles_mut();
+            self.setup_first_id = Some(first_id);
             self.refine_particles(p, &domain, time_s, true);
+            self.setup_first_id = None;
             solver.update_thermodynamics();
         }
         Ok(solver.particles().id.iter().filter(|&&id| id >= first_id).count())
     }
 
-    fn eligible(&self, p: &Particles, i: usize) -> Option<usize> {
+    fn eligible(&self, p: &Particles, i: usize, setup: bool) -> Option<usize> {
         let f = p.flags[i];
-        if f.has(ParticleFlags::WALL) || f.has(ParticleFlags::FIXED_TEMPERATURE) {
+        if !setup && (f.has(ParticleFlags::WALL) || f.has(ParticleFlags::FIXED_TEMPERATURE)) {
             return None;
         }
-        self.zones.level_of(p.smoothing_length[i])
+        self.zones.level_of_volume(p.mass[i] / p.density[i])
     }
 
     /// Fills `ws.action`; returns the number of particles with an action.
@@ -248,8 +260,12 @@ impl Refiner {
         self.ws.action.resize(n, NONE);
         let mut action = std::mem::take(&mut self.ws.action);
         let this = &*self;
+        let first_id = self.setup_first_id.unwrap_or(0);
         action.par_iter_mut().enumerate().for_each(|(i, a)| {
-            let Some(level) = this.eligible(p, i) else {
+            if p.id[i] < first_id {
+                return;
+            }
+            let Some(level) = this.eligible(p, i, setup) else {
                 return;
             };
             let solid = p.phase[i] == Phase::Solid;
@@ -277,9 +293,11 @@ impl Refiner {
 
     fn run_passes(&mut self, p: &mut Particles, domain: &Domain, time_s: f64, setup: bool, stats: &mut RefineStats) {
         let max_passes = 2 * self.zones.levels();
+        let mut any = false;
         loop {
             stats.passes += 1;
             let changed = self.apply(p, domain, stats);
+            any |= changed;
             stats.particles = p.len();
             if !changed || stats.passes >= max_passes {
                 break;
@@ -288,6 +306,100 @@ impl Refiner {
                 break;
             }
         }
+        if any || setup {
+            self.grade(p, domain);
+        }
+    }
+
+    /// Sets every managed particle's smoothing length: h_k on level k, graded
+    /// towards h_{k+1} within `grading_width` coarser spacings of the nearest
+    /// coarser particle (see [`RefinementConfig::grading_width`]).
+    /// Cell grid over the coarser particles (sorted keys, binary search), parallel.
+    pub fn grade(&mut self, p: &mut Particles, domain: &Domain) {
+        let z = &self.zones;
+        let levels = z.levels();
+        let w = z.config().grading_width;
+        let n = p.len();
+        let ws = &mut self.ws;
+        ws.level.clear();
+        ws.level.extend((0..n).map(|i| z.level_of_volume(p.mass[i] / p.density[i]).map_or(u8::MAX, |k| k as u8)));
+        ws.h_new.clear();
+        ws.h_new.extend(
+            (0..n).map(|i| if ws.level[i] == u8::MAX { p.smoothing_length[i] } else { z.smoothing_length_m(ws.level[i] as usize) }),
+        );
+        if w > 0.0 {
+            let d = z.dim().as_usize();
+            for k in 0..levels - 1 {
+                let dxc = z.spacing_m(k + 1);
+                let r0 = 0.75 * dxc;
+                let reach = r0 + w * dxc;
+                // Grid of cell size ≥ reach (periodic axes: a whole number of cells).
+                let mut cell = [reach; 3];
+                let mut ncell = [i64::MAX; 3];
+                for a in 0..d {
+                    if domain.periodic[a] {
+                        let l = domain.max_m[a] - domain.min_m[a];
+                        let m = ((l / reach).floor() as i64).max(1);
+                        cell[a] = l / m as f64;
+                        ncell[a] = m;
+                    }
+                }
+                let key_of = |c: [i64; 3]| -> u64 { c.iter().fold(0u64, |acc, &v| acc << 21 | ((v + (1 << 20)) as u64 & 0x1F_FFFF)) };
+                let index_of = |x: &Vector3<f64>| -> [i64; 3] {
+                    let mut c = [0i64; 3];
+                    for a in 0..d {
+                        c[a] = ((x[a] - domain.min_m[a]) / cell[a]).floor() as i64;
+                    }
+                    c
+                };
+                ws.grid.clear();
+                for i in 0..n {
+                    let l = ws.level[i];
+                    if l != u8::MAX && (l as usize) > k {
+                        ws.grid.push((key_of(index_of(&p.position[i])), i as u32));
+                    }
+                }
+                if ws.grid.is_empty() {
+                    continue;
+                }
+                ws.grid.par_sort_unstable();
+                let grid = &ws.grid;
+                let level = &ws.level;
+                let pos = &p.position;
+                let hk = z.smoothing_length_m(k);
+                let range: [i64; 3] = std::array::from_fn(|a| if a < d { 1 } else { 0 });
+                ws.h_new.par_iter_mut().enumerate().for_each(|(i, h)| {
+                    if level[i] as usize != k {
+                        return;
+                    }
+                    let c = index_of(&pos[i]);
+                    let mut best = f64::INFINITY;
+                    for dz in -range[2]..=range[2] {
+                        for dy in -range[1]..=range[1] {
+                            for dx in -range[0]..=range[0] {
+                                let mut q = [c[0] + dx, c[1] + dy, c[2] + dz];
+                                for a in 0..d {
+                                    if domain.periodic[a] {
+                                        q[a] = q[a].rem_euclid(ncell[a]);
+                                    }
+                                }
+                                let key = key_of(q);
+                                let start = grid.partition_point(|e| e.0 < key);
+                                for e in grid[start..].iter().take_while(|e| e.0 == key) {
+                                    let r = domain.min_image(pos[i] - pos[e.1 as usize]).norm();
+                                    best = best.min(r);
+                                }
+                            }
+                        }
+                    }
+                    if best < reach {
+                        let t = (1.0 - (best - r0) / (w * dxc)).clamp(0.0, 1.0);
+                        *h = hk * (1.0 + t * t * (3.0 - 2.0 * t));
+                    }
+                });
+            }
+        }
+        p.smoothing_length.copy_from_slice(&ws.h_new);
     }
 
     /// Merges then splits according to `ws.action`; returns whether anything changed.
@@ -304,7 +416,7 @@ impl Refiner {
             if self.ws.action[i] != MERGE {
                 continue;
             }
-            let Some(level) = self.zones.level_of(p.smoothing_length[i]) else { continue };
+            let Some(level) = self.zones.level_of_volume(p.mass[i] / p.density[i]) else { continue };
             let c = self.zones.cell_index(&p.position[i], level + 1);
             if c.iter().any(|&v| v.unsigned_abs() >= 1 << 19) {
                 continue;
@@ -328,7 +440,7 @@ impl Refiner {
                 self.ws.members.clear();
                 self.ws.members.extend(self.ws.keys[s..e].iter().map(|&(_, i)| i as usize));
                 let m0 = self.ws.members[0];
-                let level = self.zones.level_of(p.smoothing_length[m0]).unwrap_or(0);
+                let level = self.zones.level_of_volume(p.mass[m0] / p.density[m0]).unwrap_or(0);
                 let parent = self.zones.site(self.zones.cell_index(&p.position[m0], level + 1), level + 1);
                 let mut octants = 0u32;
                 let mut same = true;
@@ -359,7 +471,7 @@ impl Refiner {
             if self.ws.action[i] != SPLIT {
                 continue;
             }
-            let Some(level) = self.zones.level_of(p.smoothing_length[i]) else { continue };
+            let Some(level) = self.zones.level_of_volume(p.mass[i] / p.density[i]) else { continue };
             let (m, mv, e) = (p.mass[i], p.velocity[i] * p.mass[i], p.mass[i] * (p.enthalpy[i] + 0.5 * p.velocity[i].norm_squared()));
             let first_new = p.len();
             match split_cubic(p, i, self.zones.spacing_m(level), domain) {

@@ -157,6 +157,8 @@ pub struct RefinedGaussianPulse {
     pub smoothing_ratio: f64,
     /// Constant material.
     pub material: ConstantMaterial,
+    /// Smoothing-length grading width ([`RefinementConfig::grading_width`]).
+    pub grading_width: f64,
     /// Tolerance against the exact solution (issue: 2 %).
     pub tolerance_analytic: f64,
     /// Tolerance against the uniform-fine run (issue: 1 %).
@@ -175,6 +177,7 @@ impl RefinedGaussianPulse {
             amplitude_k: 500.0,
             smoothing_ratio: 1.5,
             material: ConstantMaterial::solid(2700.0, 200.0, 900.0),
+            grading_width: 0.0,
             tolerance_analytic: 0.02,
             tolerance_uniform: 0.01,
         }
@@ -231,6 +234,7 @@ impl RefinedGaussianPulse {
                 velocity_m_s: Vector3::zeros(),
                 interval_steps: 1,
                 merge_hysteresis: 0.5,
+                grading_width: self.grading_width,
                 allow_molten: false,
             };
             let mut r =
@@ -429,6 +433,7 @@ impl MovingSourceRefinement {
                 velocity_m_s: v,
                 interval_steps: self.interval_steps,
                 merge_hysteresis: 0.5,
+                grading_width: 0.0,
                 allow_molten: false,
             };
             let bad = |e: String| ValidationError::Parameter { field: "refinement", problem: e };
@@ -560,6 +565,175 @@ impl MovingSourceRefinement {
                 diff,
                 self.tolerance_isotherm,
                 "largest relative difference of the melting-isotherm length, half-width and depth vs uniform fine",
+                details,
+            ),
+        ])
+    }
+}
+
+/// 2D hydrostatic column of height H and width W in a tank (Adami walls,
+/// gravity −g ŷ) whose upper half y ≥ H/2 is fine (spacing H/(2 n_c)) and
+/// lower half coarse (H/n_c), walls included, started from the hydrostatic
+/// Tait density. Errors at `end_time_s`: relative L2 of p − ρ₀ g (H − y) over
+/// the fluid (issue: 3 %), and the density jump at the level boundary: the
+/// largest |ρ − ρ_Tait(ρ₀ g (H − y))| of fluid particles within two coarse
+/// spacings of y = H/2, over the hydrostatic density range ρ(0) − ρ₀ (3 %).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefinedHydrostaticColumn {
+    /// Column height H in m.
+    pub height_m: f64,
+    /// Column width W in m (a whole number of coarse spacings).
+    pub width_m: f64,
+    /// Coarse cells over the height n_c (even).
+    pub coarse_cells: usize,
+    /// g in m/s².
+    pub gravity_m_s2: f64,
+    /// ρ₀ in kg/m³.
+    pub density_kg_m3: f64,
+    /// Dynamic viscosity in Pa s.
+    pub viscosity_pa_s: f64,
+    /// c₀ in m/s.
+    pub sound_speed_m_s: f64,
+    /// γ.
+    pub gamma: f64,
+    /// Fourtakas δ.
+    pub delta: f64,
+    /// End time in s.
+    pub end_time_s: f64,
+    /// h/dx.
+    pub smoothing_ratio: f64,
+    /// Smoothing-length grading width ([`RefinementConfig::grading_width`]).
+    pub grading_width: f64,
+    /// Tolerance on the pressure error and on the density jump.
+    pub tolerance: f64,
+}
+
+impl RefinedHydrostaticColumn {
+    /// Full size: 40 coarse / 80 fine spacings over 0.5 m, 2 s.
+    pub fn full() -> Self {
+        RefinedHydrostaticColumn {
+            height_m: 0.5,
+            width_m: 0.25,
+            coarse_cells: 40,
+            gravity_m_s2: 9.81,
+            density_kg_m3: 1000.0,
+            viscosity_pa_s: 1.0,
+            sound_speed_m_s: 25.0,
+            gamma: 7.0,
+            delta: 0.1,
+            end_time_s: 2.0,
+            smoothing_ratio: 1.5,
+            grading_width: 3.0,
+            tolerance: 0.03,
+        }
+    }
+    /// Fast version: 16 coarse / 32 fine over the height, 0.5 s.
+    pub fn fast() -> Self {
+        RefinedHydrostaticColumn { coarse_cells: 16, end_time_s: 0.5, ..Self::full() }
+    }
+
+    /// Runs the case: [pressure error, interface density jump].
+    pub fn run<K: Kernel + Clone>(&self, kernel: &K) -> Result<[ValidationResult; 2], ValidationError> {
+        positive("height_m", self.height_m)?;
+        positive("width_m", self.width_m)?;
+        positive("end_time_s", self.end_time_s)?;
+        if self.coarse_cells < 4 || !self.coarse_cells.is_multiple_of(2) {
+            return Err(ValidationError::Parameter {
+                field: "coarse_cells",
+                problem: format!("must be even and ≥ 4, got {}", self.coarse_cells),
+            });
+        }
+        let (h, w) = (self.height_m, self.width_m);
+        let dxc = h / self.coarse_cells as f64;
+        let dxf = 0.5 * dxc;
+        let wall_t = 3.0 * dxc;
+        let domain =
+            Domain::new(Dimension::Two, Vector3::new(-wall_t - dxc, -wall_t - dxc, 0.0), Vector3::new(w + wall_t + dxc, 2.0 * h, 0.0));
+        let mut cfg = SolverConfig::new(domain);
+        cfg.heat = false;
+        cfg.gravity_m_s2 = Vector3::new(0.0, -self.gravity_m_s2, 0.0);
+        cfg.density_diffusion =
+            if self.delta > 0.0 { crate::DensityDiffusion::Fourtakas { delta: self.delta } } else { crate::DensityDiffusion::None };
+        let eos = TaitEos { sound_speed_m_s: self.sound_speed_m_s, gamma: self.gamma, reference_density_kg_m3: Some(self.density_kg_m3) };
+        let slot = MaterialSlot { model: Arc::new(ConstantMaterial::liquid(self.density_kg_m3, self.viscosity_pa_s)), eos };
+        let mut s = Solver::new(kernel.clone(), cfg, vec![slot], dxf, self.smoothing_ratio)?;
+        let e = 1e-9 * h;
+        let rcfg = RefinementConfig {
+            enabled: true,
+            finest_spacing_m: dxf,
+            levels: 2,
+            zones: vec![ZoneShape::Box {
+                min_offset_m: Vector3::new(-w - wall_t - dxc, -0.5 * h + e, -1.0),
+                max_offset_m: Vector3::new(w + wall_t + dxc, h, 1.0),
+            }],
+            reference_point_m: Vector3::new(0.5 * w, h, 0.0),
+            velocity_m_s: Vector3::zeros(),
+            interval_steps: 1,
+            merge_hysteresis: 0.5,
+            grading_width: self.grading_width,
+            allow_molten: false,
+        };
+        let bad = |e: String| ValidationError::Parameter { field: "refinement", problem: e };
+        let mut refiner = Refiner::for_solver(&rcfg, &s).map_err(|e| bad(e.to_string()))?;
+        let fluid = Shape::Box { min_m: Vector3::zeros(), max_m: Vector3::new(w, h, 0.0) };
+        let tank = Shape::Box { min_m: Vector3::new(-wall_t, -wall_t, 0.0), max_m: Vector3::new(w + wall_t, 1.5 * h, 0.0) };
+        let inside = Shape::Box { min_m: Vector3::zeros(), max_m: Vector3::new(w, 1.5 * h, 0.0) };
+        let mk = |shapes, wall| BlockSpec {
+            material: 0,
+            shapes,
+            temperature_k: 300.0,
+            velocity_m_s: Vector3::zeros(),
+            wall,
+            fixed_temperature: false,
+        };
+        refiner.add_refined_block(&mut s, &mk(vec![(ShapeOp::Fill, fluid)], false)).map_err(|e| bad(e.to_string()))?;
+        refiner
+            .add_refined_block(&mut s, &mk(vec![(ShapeOp::Fill, tank), (ShapeOp::Subtract, inside)], true))
+            .map_err(|e| bad(e.to_string()))?;
+        let rho0 = self.density_kg_m3;
+        let g = self.gravity_m_s2;
+        {
+            let p = s.particles_mut();
+            for i in 0..p.len() {
+                let vol = p.mass[i] / p.density[i];
+                let depth = (h - p.position[i].y).max(0.0);
+                let rho = eos.density_kg_m3(rho0 * g * depth, rho0);
+                p.density[i] = rho;
+                p.mass[i] = rho * vol;
+            }
+        }
+        s.update_thermodynamics();
+        let m0 = s.diagnostics().mass_kg;
+        advance(&mut s, Some(&mut refiner), self.end_time_s, |_| {})?;
+        let p = s.particles();
+        let fluid_idx = || (0..p.len()).filter(|&i| !p.is_wall(i));
+        let err = crate::validation::rel_l2(fluid_idx().map(|i| (p.pressure[i], rho0 * g * (h - p.position[i].y))));
+        let range = eos.density_kg_m3(rho0 * g * h, rho0) - rho0;
+        let jump = fluid_idx()
+            .filter(|&i| (p.position[i].y - 0.5 * h).abs() < 2.0 * dxc)
+            .map(|i| (p.density[i] - eos.density_kg_m3(rho0 * g * (h - p.position[i].y), rho0)).abs() / range)
+            .fold(0.0, f64::max);
+        let far = fluid_idx()
+            .filter(|&i| (p.position[i].y - 0.5 * h).abs() >= 2.0 * dxc && p.position[i].y > 2.0 * dxc && p.position[i].y < h - 2.0 * dxc)
+            .map(|i| (p.density[i] - eos.density_kg_m3(rho0 * g * (h - p.position[i].y), rho0)).abs() / range)
+            .fold(0.0, f64::max);
+        let v_max = fluid_idx().map(|i| p.velocity[i].norm()).fold(0.0, f64::max);
+        let fine = fluid_idx().filter(|&i| p.mass[i] / p.density[i] < 0.5 * dxc * dxc).count();
+        let details = vec![
+            ("fluid_particles".into(), fluid_idx().count() as f64),
+            ("fine_fluid_particles".into(), fine as f64),
+            ("max_speed_m_s".into(), v_max),
+            ("density_deviation_away_from_interface".into(), far),
+            ("mass_change".into(), (s.diagnostics().mass_kg - m0).abs() / m0),
+        ];
+        Ok([
+            result("refined-hydrostatic-pressure", err, self.tolerance, "relative L2 of p − ρ₀g(H − y) over the fluid", details.clone()),
+            result(
+                "refined-hydrostatic-interface-density",
+                jump,
+                self.tolerance,
+                "max |ρ − ρ_hydrostatic| within 2 coarse spacings of the level boundary over ρ(0) − ρ₀",
                 details,
             ),
         ])

@@ -23,7 +23,7 @@ use crate::kernel::Dimension;
 ///     enabled: true, finest_spacing_m: 1e-5, levels: 2,
 ///     zones: vec![ZoneShape::Box { min_offset_m: Vector3::repeat(-1e-4), max_offset_m: Vector3::repeat(1e-4) }],
 ///     reference_point_m: Vector3::zeros(), velocity_m_s: Vector3::new(1.0, 0.0, 0.0),
-///     interval_steps: 1, merge_hysteresis: 0.5, allow_molten: false,
+///     interval_steps: 1, merge_hysteresis: 0.5, grading_width: 0.0, allow_molten: false,
 /// };
 /// let z = RefinementZones::new(&cfg, 1.3, Dimension::Three).unwrap();
 /// // At t = 1 ms the zone is centred at x = 1 mm.
@@ -73,9 +73,9 @@ impl RefinementZones {
         self.smoothing_ratio * self.spacing_m(level)
     }
 
-    /// The level whose smoothing length is `h_m` (relative tolerance 1 %: merged
-    /// particles take h from their volume, which drifts with the density), or
-    /// `None` if `h_m` is not on the hierarchy (such particles are left alone).
+    /// The level whose ungraded smoothing length is `h_m` (relative tolerance
+    /// 1 %), or `None` if `h_m` is not on the hierarchy. The refiner itself uses
+    /// [`level_of_volume`](Self::level_of_volume).
     #[inline]
     pub fn level_of(&self, h_m: f64) -> Option<usize> {
         let r = h_m / self.smoothing_length_m(0);
@@ -88,6 +88,23 @@ impl RefinementZones {
         }
         let k = k as usize;
         ((r / (1u64 << k) as f64 - 1.0).abs() < 1e-2).then_some(k)
+    }
+
+    /// The level of a particle of volume `volume_m3` = m/ρ (its lattice cell
+    /// dx_k^d; accepted within a factor 2^(±d/4), so thermal expansion and
+    /// compression never change the level), or `None` if off the hierarchy.
+    /// Levels are identified by volume, not by h, because h is graded near
+    /// level boundaries ([`RefinementConfig::grading_width`]).
+    #[inline]
+    pub fn level_of_volume(&self, volume_m3: f64) -> Option<usize> {
+        let d = self.dim.as_usize() as f64;
+        let r = volume_m3.powf(1.0 / d) / self.spacing_m(0);
+        if !(r.is_finite() && r > 0.0) {
+            return None;
+        }
+        let l = r.log2();
+        let k = l.round();
+        ((l - k).abs() < 0.25 && (0.0..self.config.levels as f64).contains(&k)).then_some(k as usize)
     }
 
     /// Whether the cube `centre ± half_m` meets zone `k` enlarged by `margin_m`
