@@ -81,7 +81,7 @@ mod tests {
             let z = p.position[i].z;
             let flagged = p.flags[i].has(ParticleFlags::SURFACE);
             // Top (z = 0.95) and bottom (z = 0.05) layers are free surfaces; the rest is bulk.
-            let expect = z > 0.9 || z < 0.1;
+            let expect = !(0.1..=0.9).contains(&z);
             assert_eq!(flagged, expect, "particle at z = {z}");
             if z > 0.9 {
                 assert!((p.normal[i] - Vector3::z()).norm() < 1e-9, "top normal {:?}", p.normal[i]);
