@@ -4,8 +4,10 @@
 //! and no density jump at the level boundary (within 3 % of the hydrostatic
 //! density range).
 //!
-//! Measured (fast size, 16/32 cells over H, 0.5 s): pressure 2.46 % (passes),
-//! interface density 3.10 % (just above 3 %); without grading 7.3 % / 6.8 %.
+//! Measured: fast size (16/32 cells over H, 0.5 s) pressure 2.46 % (passes),
+//! interface density 3.10 % (just above 3 %; without grading 7.3 % / 6.8 %);
+//! full size (40/80 cells, 2 s) 1.19 % / 1.95 % (both pass; density deviation
+//! away from the interface 1.87 %, i.e. no jump; max speed 0.096 m/s).
 //! The default test checks the pressure, mass conservation and that the
 //! column spans two levels; the full check including the density is ignored
 //! as a known failure (see `sph-core/README.md`, "Multilevel refinement").
@@ -38,7 +40,7 @@ fn hydrostatic_column_across_a_level_boundary_fast() {
 }
 
 #[test]
-#[ignore = "full size (80 fine spacings over the height, 2 s); run with --ignored"]
+#[ignore = "full size (80 fine spacings over the height, 2 s; passes, ~2 min in release); run with --ignored"]
 fn hydrostatic_column_across_a_level_boundary_full() {
     let [pressure, jump] = run(&RefinedHydrostaticColumn::full());
     assert!(pressure.passed, "pressure: {} > {}", pressure.error, pressure.tolerance);
