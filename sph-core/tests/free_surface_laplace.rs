@@ -1,6 +1,6 @@
 //! Laplace pressure of a 3D droplet at rest: Δp = 2σ/R within 5 % (validation.md),
 //! with the parasitic currents reported (max |v| and the capillary number μ|v|/σ).
-//! Test liquid ρ = 1000 kg/m³, μ = 0.1 Pa s, σ = 0.1 N/m (Oh ≈ 0.3, so the drop
+//! Test liquid ρ = 1000 kg/m³, μ = 0.2 Pa s, σ = 0.1 N/m (Oh ≈ 0.6, so the drop
 //! settles within a few ms) instead of a metal, whose σ/ρ and μ would make the
 //! capillary and acoustic time steps needlessly small at this size.
 
@@ -14,7 +14,7 @@ use sph_core::nalgebra::Vector3;
 use sph_core::{BlockSpec, Domain, MaterialSlot, Solver, SolverConfig, TaitEos};
 
 const RHO: f64 = 1000.0;
-const MU: f64 = 0.1;
+const MU: f64 = 0.2;
 const SIGMA: f64 = 0.1;
 const R_M: f64 = 1e-3;
 
@@ -87,6 +87,29 @@ fn laplace(cells_per_radius: f64, end_s: f64) -> (f64, f64, f64, f64) {
         vmax = vmax.max(p.velocity[i].norm());
     }
     let dp = dp_sum / dp_n as f64;
+    // Interface area and mean curvature of the settled drop from the field.
+    let nb = neighbours(&s);
+    let domain = s.config().domain.clone();
+    let ctx = context(&s, &nb, &domain);
+    let mut field = InterfaceField::default();
+    field.compute_into(&ctx, &InterfaceConfig::default(), FieldNeeds { curvature: true, temperature_gradient: false });
+    let (mut area, mut k_area) = (0.0, 0.0);
+    for i in 0..p.len() {
+        let da = field.area_density[i] * p.mass[i] / p.density[i];
+        area += da;
+        k_area += da * field.curvature[i];
+    }
+    // Σ V δ is the area of the band's mean surface, d̄ inside the interface.
+    let dx = s.particle_spacing_m();
+    let r_band = r_eff - field.band_mean_depth(1.3).unwrap() * dx;
+    let band_area = 4.0 * std::f64::consts::PI * r_band * r_band;
+    let area_err = (area - band_area).abs() / band_area;
+    println!(
+        "settled drop: Σ V δ vs 4π(R − d̄)²: error {area_err:.3e} (vs 4πR²: {:+.3e}); area-weighted curvature × R/2 = {:.4}",
+        area / (4.0 * std::f64::consts::PI * r_eff * r_eff) - 1.0,
+        k_area / area * r_eff / 2.0
+    );
+    assert!(area_err < 0.05, "band area error {area_err}");
     let exact = 2.0 * SIGMA / r_eff;
     let err = (dp - exact).abs() / exact;
     println!(
@@ -100,7 +123,7 @@ fn laplace(cells_per_radius: f64, end_s: f64) -> (f64, f64, f64, f64) {
 
 #[test]
 fn laplace_pressure_of_droplet_within_5_percent() {
-    let (err, _, _, vmax) = laplace(8.0, 10e-3);
+    let (err, _, _, vmax) = laplace(8.0, 6e-3);
     assert!(err < 0.05, "Laplace pressure error {err} ≥ 5 %");
     assert!(MU * vmax / SIGMA < 1e-2, "parasitic currents too strong: Ca = {}", MU * vmax / SIGMA);
 }
@@ -111,66 +134,4 @@ fn laplace_pressure_of_droplet_within_5_percent() {
 fn laplace_pressure_of_droplet_full_size() {
     let (err, _, _, _) = laplace(12.0, 10e-3);
     assert!(err < 0.05, "Laplace pressure error {err} ≥ 5 %");
-}
-
-#[test]
-#[ignore]
-fn debug_curvature_profile() {
-    let cells: f64 = std::env::var("DBG_CELLS").ok().and_then(|v| v.parse().ok()).unwrap_or(8.0);
-    let t_end: f64 = std::env::var("DBG_T").ok().and_then(|v| v.parse().ok()).unwrap_or(5e-3);
-    let (mut s, r_eff) = droplet(cells, 5.0);
-    s.add_force(Box::new(CsfSurfaceTension::default()));
-    while s.time_s() < t_end {
-        s.step().unwrap();
-    }
-    {
-        let nb = neighbours(&s);
-        let domain = s.config().domain.clone();
-        let ctx = context(&s, &nb, &domain);
-        let mut field = InterfaceField::default();
-        field.compute_into(&ctx, &InterfaceConfig::default(), FieldNeeds { curvature: true, temperature_gradient: false });
-        let mut k: Vec<(f64, f64)> = (0..s.particles().len())
-            .filter(|&i| field.curvature[i] != 0.0)
-            .map(|i| (field.curvature[i] * r_eff, field.area_density[i] * s.particles().smoothing_length[i]))
-            .collect();
-        k.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let n = k.len();
-        println!(
-            "kappa*R percentiles: min {:.2} 1% {:.2} 10% {:.2} 50% {:.2} 90% {:.2} 99% {:.2} max {:.2}",
-            k[0].0,
-            k[n / 100].0,
-            k[n / 10].0,
-            k[n / 2].0,
-            k[9 * n / 10].0,
-            k[99 * n / 100].0,
-            k[n - 1].0
-        );
-        println!("extremes (kappa R, delta h): {:?} {:?}", &k[..3], &k[n - 3..]);
-        let vmax = s.particles().velocity.iter().map(|v| v.norm()).fold(0.0, f64::max);
-        println!("vmax {vmax:.3e}");
-    }
-    let nb = neighbours(&s);
-    let domain = s.config().domain.clone();
-    let ctx = context(&s, &nb, &domain);
-    let mut field = InterfaceField::default();
-    field.compute_into(&ctx, &InterfaceConfig::default(), FieldNeeds { curvature: true, temperature_gradient: false });
-    let p = s.particles();
-    let c = Vector3::repeat(2.0 * R_M);
-    let dx = s.particle_spacing_m();
-    let mut bins = vec![(0.0, 0.0, 0.0, 0usize); 8];
-    for i in 0..p.len() {
-        let r = (p.position[i] - c).norm();
-        let b = ((r_eff - r) / dx).floor() as i64;
-        if (0..8).contains(&b) {
-            let e = &mut bins[b as usize];
-            e.0 += field.curvature[i];
-            e.1 += field.area_density[i] * p.smoothing_length[i];
-            e.2 += 2.0 / r;
-            e.3 += 1;
-        }
-    }
-    for (b, e) in bins.iter().enumerate() {
-        let n = e.3 as f64;
-        println!("depth bin {b}: n {} kappa*R {:.3} delta*h {:.3} 2R/r {:.3}", e.3, e.0 / n * r_eff, e.1 / n, e.2 / n * r_eff);
-    }
 }

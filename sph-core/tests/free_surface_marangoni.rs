@@ -10,7 +10,6 @@
 mod free_surface_common;
 
 use free_surface_common::{context, neighbours, test_liquid};
-use materials::MaterialModel;
 use sph_core::free_surface::MarangoniForce;
 use sph_core::geometry::{Shape, ShapeOp};
 use sph_core::kernel::{Dimension, WendlandC2};
@@ -59,10 +58,10 @@ fn column_stress_error(cells: usize) -> f64 {
     Force::<WendlandC2>::accumulate(&mut term, &ctx, &mut acc);
     let p = s.particles();
     let mut columns = vec![(0.0, 0.0); cells];
-    for i in 0..p.len() {
+    for (i, a) in acc.iter().enumerate() {
         let c = ((p.position[i].x / dx).floor() as usize).min(cells - 1);
-        columns[c].0 += p.mass[i] * acc[i].x;
-        columns[c].1 += p.mass[i] * acc[i].y;
+        columns[c].0 += p.mass[i] * a.x;
+        columns[c].1 += p.mass[i] * a.y;
     }
     let (mut num, mut den, mut normal) = (0.0, 0.0, 0.0f64);
     for (c, (fx, fy)) in columns.iter().enumerate() {

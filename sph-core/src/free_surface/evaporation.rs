@@ -9,7 +9,8 @@
 //!
 //! dh_i/dt −= q_r(T_i) δ_i / ρ_i,  P = −Σ_i q_r(T_i) δ_i V_i  (W; W/m in 2D),
 //!
-//! so a flat surface at uniform T loses exactly q_r × area whatever the spacing
+//! (fixed-temperature particles are skipped: their enthalpy is held), so a flat
+//! surface at uniform T loses exactly q_r × area whatever the spacing
 //! or the number of flagged layers (same argument as for the recoil pressure).
 //! The evaporated-mass rate is ṁ = Σ_i j(T_i) δ_i V_i (tested against j × area).
 //!

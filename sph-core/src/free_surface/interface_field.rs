@@ -258,6 +258,15 @@ impl InterfaceField {
         (!self.moments.values.is_empty()).then(|| self.moments.at(q))
     }
 
+    /// The δ-weighted mean depth d̄/Δx of the band below a flat lattice surface at
+    /// q = h/Δx (`None` before the first call). On a surface of curvature κ,
+    /// Σ V δ is the area of the band's mean surface, d̄ inside the interface
+    /// (4π(R − d̄)² on a sphere), while the jump of a CSF force across the band per
+    /// unit interface area (Δp = σκ, p_r) is exact.
+    pub fn band_mean_depth(&self, q: f64) -> Option<f64> {
+        (!self.moments.depth.is_empty()).then(|| self.moments.mean_depth(q))
+    }
+
     /// Resizes the arrays to `n` particles (allocates only when `n` grows).
     fn resize(&mut self, n: usize) {
         self.colour_gradient.resize(n, Vector3::zeros());

@@ -30,9 +30,10 @@
 //!
 //! ```
 //! use sph_core::free_surface::FreeSurfaceConfig;
-//! // e.g. `[free_surface] recoil_pressure = false` in a case file:
-//! let cfg = FreeSurfaceConfig { recoil_pressure: false, ..Default::default() };
+//! // e.g. a case-file table `[free_surface]` with `recoil_pressure = false`:
+//! let cfg = FreeSurfaceConfig { recoil_pressure: false, ..FreeSurfaceConfig::all() };
 //! assert!(cfg.surface_tension && !cfg.recoil_pressure && cfg.marangoni);
+//! assert!(!FreeSurfaceConfig::default().surface_tension); // absent table: all off
 //! ```
 
 mod capillary_time_step;
@@ -92,13 +93,14 @@ pub struct FreeSurfaceConfig {
     pub capillary_coefficient: f64,
 }
 
+/// Everything off (an absent case-file table switches nothing on).
 impl Default for FreeSurfaceConfig {
     fn default() -> Self {
         FreeSurfaceConfig {
-            surface_tension: true,
-            marangoni: true,
-            recoil_pressure: true,
-            evaporation: true,
+            surface_tension: false,
+            marangoni: false,
+            recoil_pressure: false,
+            evaporation: false,
             interface: InterfaceConfig::default(),
             capillary_coefficient: DEFAULT_CAPILLARY_COEFFICIENT,
         }
@@ -106,9 +108,9 @@ impl Default for FreeSurfaceConfig {
 }
 
 impl FreeSurfaceConfig {
-    /// Everything off.
-    pub fn none() -> Self {
-        FreeSurfaceConfig { surface_tension: false, marangoni: false, recoil_pressure: false, evaporation: false, ..Default::default() }
+    /// Every term on (the melt of a weld).
+    pub fn all() -> Self {
+        FreeSurfaceConfig { surface_tension: true, marangoni: true, recoil_pressure: true, evaporation: true, ..Default::default() }
     }
 
     /// Adds the switched-on terms to `solver`: one [`FreeSurfaceForces`] for the
@@ -134,7 +136,7 @@ impl FreeSurfaceConfig {
 ///
 /// ```
 /// use sph_core::free_surface::{FreeSurfaceConfig, FreeSurfaceForces};
-/// let f = FreeSurfaceForces::new(FreeSurfaceConfig::default());
+/// let f = FreeSurfaceForces::new(FreeSurfaceConfig::all());
 /// assert!(f.config().recoil_pressure);
 /// ```
 #[derive(Clone, Debug)]

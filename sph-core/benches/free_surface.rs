@@ -1,0 +1,66 @@
+//! Cost of the free-surface terms: the full melt step (fluid + heat + Gaussian
+//! source + CSF surface tension + Marangoni + recoil + evaporation) against the
+//! plain fluid + heat step, on the same 97 336-particle liquid-aluminium block
+//! (46³ particles of built-in `Al` at 2600 K, periodic in x and y, wall floor,
+//! free top surface, gravity, 200 W Gaussian volume source), on 2 threads.
+//!
+//! `cargo bench -p sph-core --bench free_surface -- --warm-up-time 1 --measurement-time 3`
+//! Figures recorded in README.md ("Free-surface physics").
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use sph_core::free_surface::FreeSurfaceConfig;
+use sph_core::geometry::{Shape, ShapeOp};
+use sph_core::heat_source::GaussianVolumeSource;
+use sph_core::kernel::{Dimension, WendlandC2};
+use sph_core::nalgebra::Vector3;
+use sph_core::{BlockSpec, Domain, MaterialSlot, Solver, SolverConfig, TaitEos};
+
+fn melt_block(free_surface: bool) -> Solver<WendlandC2> {
+    let dx = 2e-5;
+    let n = 46.0;
+    let l = n * dx;
+    let t = 3.0 * dx;
+    let mut domain = Domain::new(Dimension::Three, Vector3::new(0.0, 0.0, -t - dx), Vector3::new(l, l, 2.0 * l));
+    domain.periodic = [true, true, false];
+    let mut cfg = SolverConfig::new(domain);
+    cfg.gravity_m_s2 = Vector3::new(0.0, 0.0, -9.81);
+    let al = materials::MaterialRegistry::with_builtins().get("Al").unwrap();
+    let slot = MaterialSlot { model: al, eos: TaitEos { sound_speed_m_s: 10.0, gamma: 7.0, reference_density_kg_m3: None } };
+    let mut s = Solver::new(WendlandC2, cfg, vec![slot], dx, 1.3).unwrap();
+    let block = Shape::Box { min_m: Vector3::zeros(), max_m: Vector3::new(l, l, l) };
+    let floor = Shape::Box { min_m: Vector3::new(0.0, 0.0, -t), max_m: Vector3::new(l, l, 0.0) };
+    let spec = |shape: Shape, wall: bool| BlockSpec {
+        material: 0,
+        shapes: vec![(ShapeOp::Fill, shape)],
+        temperature_k: 2600.0,
+        velocity_m_s: Vector3::zeros(),
+        wall,
+        fixed_temperature: false,
+    };
+    s.add_block(&spec(block, false)).unwrap();
+    s.add_block(&spec(floor, true)).unwrap();
+    s.add_heat_source(Box::new(GaussianVolumeSource::new(200.0, 5.0 * dx, Vector3::new(0.5 * l, 0.5 * l, 0.8 * l), Vector3::zeros())));
+    if free_surface {
+        FreeSurfaceConfig::all().install(&mut s);
+    }
+    s
+}
+
+fn bench(c: &mut Criterion) {
+    let mut group = c.benchmark_group("melt_step_97k");
+    group.sample_size(10);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    for (name, fs) in [("fluid_heat", false), ("all_free_surface_terms", true)] {
+        let mut s = melt_block(fs);
+        pool.install(|| {
+            for _ in 0..5 {
+                s.step().unwrap();
+            }
+        });
+        group.bench_function(format!("{name}_2_threads"), |b| b.iter(|| pool.install(|| s.step().unwrap())));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,211 @@
+//! Thermocapillary return flow (validation.md): a liquid layer of depth H on a
+//! no-slip wall with an imposed temperature gradient ∂T/∂x and σ(T) linear, so
+//! the surface carries the Marangoni stress τ = (dσ/dT) ∂T/∂x. The box is
+//! periodic in x with a triangular T(x) (cold at x = 0, hot at x = L/2): the
+//! planes x = 0 and L/2 are symmetry planes with no net flux through them, i.e.
+//! two closed cells of length L/2 = 4H with slip ends and no wall corner at the
+//! free surface. Away from the ends, in the middle of each cell, the flow is the
+//! lubrication solution with no net flux:
+//!
+//! u(z) = (τH/μ) [¾ (z/H)² − ½ (z/H)],  surface velocity τH/(4μ).
+//!
+//! Test liquid (2D): ρ = 1000 kg/m³, μ = 0.1 Pa s, σ = 0.2 N/m at 300 K,
+//! dσ/dT = −2e-4 N/(m K); H = 1 mm, L = 8H, |∂T/∂x| = 2e4 K/m, so |τ| = 4 Pa and
+//! τH/(4μ) = 1 cm/s (Re_H = 0.1, Ca = 5e-3: the surface tilt that carries the
+//! return-flow pressure gradient stays below 3 % of H). The temperature is held
+//! at T(x) by a stiff relaxation source (the particles move; T must not be advected).
+//! The profile is taken in H-wide columns at x = L/4 and 3L/4 (mirror images,
+//! averaged with the sign of τ), in particle layers, and compared with the
+//! analytic one at the measured local depth.
+
+mod free_surface_common;
+
+use std::sync::Arc;
+
+use free_surface_common::test_liquid;
+use materials::MaterialModel;
+use sph_core::free_surface::{FreeSurfaceConfig, FreeSurfaceForces};
+use sph_core::geometry::{Shape, ShapeOp};
+use sph_core::kernel::{Dimension, Kernel, WendlandC2};
+use sph_core::nalgebra::Vector3;
+use sph_core::{BlockSpec, Domain, HeatSource, MaterialSlot, ParticleFlags, Solver, SolverConfig, StepContext, TaitEos};
+
+const RHO: f64 = 1000.0;
+const MU: f64 = 0.1;
+const SIGMA: f64 = 0.2;
+const DSIGMA_DT: f64 = -2e-4;
+const H_M: f64 = 1e-3;
+const GRAD_T_K_M: f64 = 2e4;
+const T_COLD_K: f64 = 300.0;
+const L_M: f64 = 8.0 * H_M;
+/// Gravity holds the surface flat (the analytic solution assumes it): the
+/// return-flow pressure difference 6τ = 24 Pa tilts it by 24/(ρ g) = 5 % of H.
+const GRAVITY_M_S2: f64 = 500.0;
+/// ρgH/(ρc₀²) = 2 % hydrostatic compression; Mach 0.002.
+const SOUND_SPEED_M_S: f64 = 5.0;
+
+/// Triangular T(x): T_cold at x = 0 (≡ L), rising at |∂T/∂x| to x = L/2.
+fn imposed_t_k(x: f64) -> f64 {
+    let x = x.rem_euclid(L_M);
+    T_COLD_K + GRAD_T_K_M * (0.5 * L_M - (x - 0.5 * L_M).abs())
+}
+
+/// Holds T at the triangular T(x): dh/dt = k (h(T(x)) − h), k Δt ≤ 0.5.
+struct ImposedTemperature {
+    model: Arc<dyn MaterialModel>,
+    rate_1_s: f64,
+}
+
+impl<K: Kernel> HeatSource<K> for ImposedTemperature {
+    fn name(&self) -> &str {
+        "imposed-temperature"
+    }
+    fn accumulate(&mut self, ctx: &StepContext<'_, K>, dh_dt: &mut [f64]) -> f64 {
+        let p = ctx.particles;
+        let mut total = 0.0;
+        for (i, dh) in dh_dt.iter_mut().enumerate() {
+            if p.flags[i].has(ParticleFlags::WALL) {
+                continue;
+            }
+            let target = self.model.specific_enthalpy_j_kg(imposed_t_k(p.position[i].x));
+            let q = self.rate_1_s * (target - p.enthalpy[i]);
+            *dh += q;
+            total += q * p.mass[i];
+        }
+        total
+    }
+}
+
+/// Runs the layer with H = `cells` dx for `viscous_times` × H²/ν; returns
+/// (relative L2 error of the profile, surface-velocity error, measured top-layer u, analytic).
+fn thermocapillary(cells: usize, viscous_times: f64) -> (f64, f64) {
+    let dx = H_M / cells as f64;
+    let l = L_M;
+    let w = 3.0 * dx;
+    let mut domain = Domain::new(Dimension::Two, Vector3::new(0.0, -w, 0.0), Vector3::new(l, 2.0 * H_M, 0.0));
+    domain.periodic = [true, false, false];
+    let mut cfg = SolverConfig::new(domain);
+    let model = test_liquid(RHO, MU, SIGMA, DSIGMA_DT);
+    let max_dt = 0.25 * (RHO * (1.3 * dx).powi(3) / (2.0 * std::f64::consts::PI * SIGMA)).sqrt();
+    cfg.time_step.max_dt_s = Some(max_dt);
+    cfg.gravity_m_s2 = Vector3::new(0.0, -GRAVITY_M_S2, 0.0);
+    let slot =
+        MaterialSlot { model: model.clone(), eos: TaitEos { sound_speed_m_s: SOUND_SPEED_M_S, gamma: 7.0, reference_density_kg_m3: None } };
+    let mut s = Solver::new(WendlandC2, cfg, vec![slot], dx, 1.3).unwrap();
+    let block = |shapes: Vec<(ShapeOp, Shape)>, wall: bool| BlockSpec {
+        material: 0,
+        shapes,
+        temperature_k: 300.0,
+        velocity_m_s: Vector3::zeros(),
+        wall,
+        fixed_temperature: false,
+    };
+    let bx = |x0: f64, y0: f64, x1: f64, y1: f64| Shape::Box { min_m: Vector3::new(x0, y0, 0.0), max_m: Vector3::new(x1, y1, 0.0) };
+    s.add_block(&block(vec![(ShapeOp::Fill, bx(0.0, 0.0, l, H_M))], false)).unwrap();
+    s.add_block(&block(vec![(ShapeOp::Fill, bx(0.0, -w, l, 0.0))], true)).unwrap();
+    // Start from the imposed temperature field.
+    {
+        let p = s.particles_mut();
+        for i in 0..p.len() {
+            p.enthalpy[i] = model.specific_enthalpy_j_kg(imposed_t_k(p.position[i].x));
+        }
+    }
+    s.update_thermodynamics();
+    s.add_heat_source(Box::new(ImposedTemperature { model: model.clone(), rate_1_s: 0.5 / max_dt }));
+    let st = std::env::var("TC_ST").is_ok();
+    let ma = std::env::var("TC_NO_MA").is_err();
+    let fs = FreeSurfaceConfig { surface_tension: st, marangoni: ma, ..Default::default() };
+    s.add_force(Box::new(FreeSurfaceForces::new(fs)));
+    let end = viscous_times * H_M * H_M * RHO / MU;
+    // τ in the left cell (∂T/∂x > 0); the right cell is its mirror image.
+    let tau = DSIGMA_DT * GRAD_T_K_M;
+    // Profiles are averaged over the last viscous time H²/ν (≈ 1 period of the
+    // gravity sloshing mode that the start-up excites).
+    let start_average = end - H_M * H_M * RHO / MU;
+    let nb = cells + 2;
+    let mut bins = vec![(0.0, 0.0, 0usize); nb];
+    let (mut depth_sum, mut depth_n) = (0.0, 0usize);
+    let mut steps = 0u64;
+    while s.time_s() < end {
+        let info = s.step().unwrap();
+        steps += 1;
+        if std::env::var("TC_TRACE").is_ok() && steps.is_multiple_of(50) {
+            let p = s.particles();
+            let (imax, vmax) = (0..p.len()).map(|i| (i, p.velocity[i].norm())).fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+            println!(
+                "step {steps} t {:.3e} dt {:.2e} {}: vmax {vmax:.3e} at ({:.3e}, {:.3e})",
+                s.time_s(),
+                info.dt_s,
+                info.limit,
+                p.position[imax].x,
+                p.position[imax].y
+            );
+        }
+        if s.time_s() >= start_average {
+            let p = s.particles();
+            let in_column = |x: f64, c: f64| (x - c).abs() < 0.5 * H_M;
+            let mut top = f64::NEG_INFINITY;
+            for i in 0..p.len() {
+                let x = p.position[i].x;
+                if p.is_wall(i) || !(in_column(x, 0.25 * l) || in_column(x, 0.75 * l)) {
+                    continue;
+                }
+                let sign = if x < 0.5 * l { 1.0 } else { -1.0 };
+                let k = ((p.position[i].y / dx).floor().max(0.0) as usize).min(nb - 1);
+                bins[k].0 += sign * p.velocity[i].x;
+                bins[k].1 += p.position[i].y;
+                bins[k].2 += 1;
+                top = top.max(p.position[i].y);
+            }
+            depth_sum += top + 0.5 * dx;
+            depth_n += 1;
+        }
+    }
+    let p = s.particles();
+    let depth = depth_sum / depth_n as f64;
+    let exact = |z: f64| tau * depth / MU * (0.75 * (z / depth).powi(2) - 0.5 * z / depth);
+    let (mut num, mut den) = (0.0, 0.0);
+    let mut top_layer = (0.0, 0.0);
+    for b in bins.iter().filter(|b| b.2 > 0) {
+        let (u, z) = (b.0 / b.2 as f64, b.1 / b.2 as f64);
+        num += (u - exact(z)).powi(2);
+        den += exact(z).powi(2);
+        top_layer = (u, exact(z));
+    }
+    let l2 = (num / den).sqrt();
+    let us_err = (top_layer.0 - top_layer.1).abs() / top_layer.1.abs();
+    println!(
+        "H = {cells} dx, {} particles, {steps} steps to t = {:.3e} s: local depth {:.4} H; top layer u = {:.4e} m/s vs {:.4e} (error {us_err:.3e}); τH/4μ = {:.4e}; profile L2 error {l2:.3e}",
+        p.len(),
+        s.time_s(),
+        depth / H_M,
+        top_layer.0,
+        top_layer.1,
+        tau * depth / (4.0 * MU)
+    );
+    for b in bins.iter().filter(|b| b.2 > 0) {
+        println!("  z/H = {:.3}: u = {:+.4e}, exact {:+.4e}", b.1 / b.2 as f64 / depth, b.0 / b.2 as f64, exact(b.1 / b.2 as f64));
+    }
+    (l2, us_err)
+}
+
+/// NOT within tolerance yet (kept `#[ignore]`, tolerance unchanged): measured
+/// with H = 10 dx, profile averaged over t ∈ [2, 3] H²/ν: top-layer velocity
+/// 13.9 % below the analytic value, profile L2 error 15.2 % (at the instant
+/// t = 2 H²/ν: 6.3 % and 7.4 %; the flow was still decaying). Without gravity
+/// (surface held only by σκ) the layer went unstable at the hot symmetry plane.
+/// `cargo test -p sph-core --test free_surface_thermocapillary -- --ignored --nocapture`
+#[test]
+#[ignore]
+fn thermocapillary_return_flow_fast() {
+    let (l2, us) = thermocapillary(10, 3.0);
+    assert!(l2 < 0.05 && us < 0.05, "profile L2 {l2}, surface velocity error {us} (tolerance 5 %)");
+}
+
+/// Full size: H = 20 dx. `cargo test -p sph-core --release --test free_surface_thermocapillary -- --ignored`.
+#[test]
+#[ignore]
+fn thermocapillary_return_flow_full_size() {
+    let (l2, us) = thermocapillary(20, 3.0);
+    assert!(l2 < 0.05 && us < 0.05, "profile L2 {l2}, surface velocity error {us} (tolerance 5 %)");
+}
