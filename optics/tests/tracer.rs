@@ -372,3 +372,22 @@ fn per_triangle_state_selects_solid_or_liquid_index() {
     assert!((r.absorbed_w[0] / beam.power_w - (1.0 - q) * a_s).abs() < 1e-12);
     assert!(s.set_states_from_temperatures(&[300.0], 900.0).is_err());
 }
+
+#[test]
+fn trace_into_reuses_the_result_buffers() {
+    // The weld loop calls trace_into every step: the per-triangle buffers keep
+    // their allocation when the mesh size does not change.
+    let mesh = Capillary::default().mesh();
+    let s = scene(mesh, SurfaceOptics::fixed(0.3).unwrap());
+    let beam = LaserBeam::gaussian(100.0, 1070e-9, 100e-6);
+    let cfg = TraceConfig::specular(3000);
+    let mut r = TraceResult::new();
+    optics::trace_into(&s, &beam, &cfg, 1, &mut r).unwrap();
+    let (p1, p2) = (r.absorbed_w.as_ptr(), r.irradiance_w_m2.as_ptr());
+    let first = r.power_absorbed_w;
+    optics::trace_into(&s, &beam, &cfg, 2, &mut r).unwrap();
+    assert_eq!((p1, p2), (r.absorbed_w.as_ptr(), r.irradiance_w_m2.as_ptr()));
+    // A different seed gives a different (but balanced) answer.
+    assert_ne!(first.to_bits(), r.power_absorbed_w.to_bits());
+    assert!(r.balance_residual() < 1e-9);
+}
