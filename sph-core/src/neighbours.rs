@@ -68,19 +68,42 @@ impl NeighbourSearch {
     /// Brings the lists up to date for interaction radius `cutoff_m`; returns
     /// whether they were rebuilt.
     pub fn update(&mut self, domain: &Domain, positions: &[Vector3<f64>], cutoff_m: f64) -> bool {
+        self.update_impl(domain, positions, cutoff_m, None)
+    }
+
+    /// As [`update`](Self::update) for particles of different smoothing lengths:
+    /// the pair (i, j) is kept when r < κ (h_i + h_j)/2 + skin (the solver's
+    /// symmetric mean-h support), so fine particles next to coarse ones do not
+    /// carry the coarse particles' neighbour counts. Cells are sized for the largest h.
+    pub fn update_with_smoothing_lengths(
+        &mut self,
+        domain: &Domain,
+        positions: &[Vector3<f64>],
+        smoothing_lengths: &[f64],
+        support_factor: f64,
+    ) -> bool {
+        let h_max = smoothing_lengths.iter().fold(0.0f64, |a, &b| a.max(b));
+        self.update_impl(domain, positions, support_factor * h_max, Some((smoothing_lengths, support_factor)))
+    }
+
+    fn update_impl(&mut self, domain: &Domain, positions: &[Vector3<f64>], cutoff_m: f64, h: Option<(&[f64], f64)>) -> bool {
         let need = !self.valid || self.reference.len() != positions.len() || cutoff_m > self.cutoff_m || {
             let half_skin2 = (0.5 * self.skin_m).powi(2);
             let reference = &self.reference;
             positions.par_iter().zip(reference.par_iter()).any(|(x, x0)| domain.min_image(x - x0).norm_squared() > half_skin2)
         };
         if need {
-            self.rebuild(domain, positions, cutoff_m);
+            self.rebuild_impl(domain, positions, cutoff_m, h);
         }
         need
     }
 
     /// Rebuilds the lists now from `positions`.
     pub fn rebuild(&mut self, domain: &Domain, positions: &[Vector3<f64>], cutoff_m: f64) {
+        self.rebuild_impl(domain, positions, cutoff_m, None)
+    }
+
+    fn rebuild_impl(&mut self, domain: &Domain, positions: &[Vector3<f64>], cutoff_m: f64, h: Option<(&[f64], f64)>) {
         let n = positions.len();
         self.cutoff_m = cutoff_m;
         self.rebuilds += 1;
@@ -154,6 +177,7 @@ impl NeighbourSearch {
             }
         }
         let reach2 = reach * reach;
+        let skin = self.skin_m;
         let (cell_start, sorted) = (&self.cell_start, &self.sorted);
         let periodic = domain.periodic;
         self.lists.par_iter_mut().enumerate().for_each(|(i, list)| {
@@ -195,7 +219,18 @@ impl NeighbourSearch {
             }
             for &cell in &cells[..n_found] {
                 for &j in &sorted[cell_start[cell] as usize..cell_start[cell + 1] as usize] {
-                    if j as usize != i && domain.min_image(xi - positions[j as usize]).norm_squared() < reach2 {
+                    if j as usize == i {
+                        continue;
+                    }
+                    let r2 = domain.min_image(xi - positions[j as usize]).norm_squared();
+                    let keep = match h {
+                        None => r2 < reach2,
+                        Some((hs, kappa)) => {
+                            let rij = kappa * 0.5 * (hs[i] + hs[j as usize]) + skin;
+                            r2 < rij * rij
+                        }
+                    };
+                    if keep {
                         list.push(j);
                     }
                 }
@@ -234,6 +269,20 @@ mod tests {
             for i in 0..x.len() {
                 assert_eq!(ns.of(i), &b[i][..], "particle {i}, periodic {periodic:?}");
             }
+        }
+    }
+
+    #[test]
+    fn mixed_smoothing_lengths_keep_exactly_the_mean_h_pairs() {
+        let domain = Domain::new(Dimension::Two, Vector3::zeros(), Vector3::new(4.0, 4.0, 0.0));
+        let x: Vec<Vector3<f64>> = (0..400).map(|k| Vector3::new((k % 20) as f64 * 0.2, (k / 20) as f64 * 0.2, 0.0)).collect();
+        let h: Vec<f64> = x.iter().map(|p| if p.x < 2.0 { 0.1 } else { 0.4 }).collect();
+        let mut ns = NeighbourSearch::new(0.0);
+        ns.update_with_smoothing_lengths(&domain, &x, &h, 2.0);
+        for i in 0..x.len() {
+            let expect: Vec<u32> =
+                (0..x.len()).filter(|&j| j != i && (x[i] - x[j]).norm() < 2.0 * 0.5 * (h[i] + h[j])).map(|j| j as u32).collect();
+            assert_eq!(ns.of(i), &expect[..], "particle {i}");
         }
     }
 

@@ -455,9 +455,13 @@ impl<K: Kernel> Solver<K> {
     pub fn step(&mut self) -> Result<StepInfo, StepError> {
         let n = self.particles.len();
         self.ws.resize(n);
-        let cutoff = self.kernel.support_radius(self.particles.smoothing_length.iter().fold(self.h_m, |a, &b| a.max(b)));
         let t0 = std::time::Instant::now();
-        let rebuilt = self.neighbours.update(&self.config.domain, &self.particles.position, cutoff);
+        let rebuilt = self.neighbours.update_with_smoothing_lengths(
+            &self.config.domain,
+            &self.particles.position,
+            &self.particles.smoothing_length,
+            self.kernel.support_factor(),
+        );
         self.neighbour_time_s += t0.elapsed().as_secs_f64();
 
         self.prepare();
