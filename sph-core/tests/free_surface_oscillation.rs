@@ -45,8 +45,8 @@ fn oscillation(cells_per_radius: f64, periods: f64) -> (f64, f64) {
     let r_eff = (3.0 * n as f64 / (4.0 * std::f64::consts::PI)).cbrt() * dx;
     let omega = (8.0 * SIGMA / (RHO * r_eff.powi(3))).sqrt();
     let tau = r_eff * r_eff * RHO / (5.0 * MU);
-    // Amplitude: surface velocity A·2R = 5 % of ωR.
-    let a = 0.05 * omega / 2.0;
+    // Deformation amplitude ε = 0.15 (r = R(1 + ε sin ωt P₂)): pole velocity 2AR = εωR.
+    let a = 0.15 * omega / 2.0;
     {
         let p = s.particles_mut();
         for i in 0..p.len() {
@@ -110,11 +110,17 @@ fn oscillation(cells_per_radius: f64, periods: f64) -> (f64, f64) {
     (e_period, e_tau)
 }
 
+/// NOT within tolerance yet (kept `#[ignore]`, tolerances unchanged). Measured
+/// (R = 8 Δx, 2 176 particles, ε = 0.15, 3 periods): period 9.13 ms vs 7.08 ms
+/// (+29 %), damping time 37 ms vs R²/5ν = 20 ms (+85 %); with ε = 0.05 over
+/// 2 periods: +23 % and +233 %. The static Laplace pressure is right (0.3 %), so
+/// the restoring response to a *non-uniform* curvature is too weak; suspects: the
+/// δ-weighted curvature filter and the constant-depth interface mapping.
 /// `cargo test -p sph-core --release --test free_surface_oscillation -- --ignored --nocapture`
 #[test]
 #[ignore]
 fn mode_2_oscillation_period_and_damping() {
-    let (ep, et) = oscillation(8.0, 2.0);
+    let (ep, et) = oscillation(8.0, 3.0);
     assert!(ep < 0.05, "period error {ep} ≥ 5 %");
     assert!(et < 0.2, "damping error {et} ≥ 20 %");
 }
