@@ -9,6 +9,7 @@ mod common;
 use std::time::Instant;
 
 use common::{CavityPlate, fibonacci_spacing, fibonacci_sphere};
+use surface_recon::detection::{DetectionWorkspace, Marrone2010, SurfaceDetector, SurfaceParticles};
 use surface_recon::nalgebra::{Point3, Vector3};
 use surface_recon::{BallPivotParams, BallPivotWorkspace, diagnose, reconstruct, reconstruct_into};
 
@@ -51,6 +52,21 @@ fn main() {
     let plate = CavityPlate { n: [400, 320, 210], dx: 0.005e-3, radius: 0.25e-3, depth: 1.0e-3, open: true };
     let (pp, pn) = plate.surface();
     let plate_params = BallPivotParams::from_spacing(plate.dx);
+    // Detection on all particles of a 100 × 80 × 30 plate with a cavity (dx 0.02 mm).
+    let small = CavityPlate { n: [100, 80, 30], dx: 0.02e-3, radius: 0.25e-3, depth: 0.4e-3, open: false };
+    let (all, _) = small.particles();
+    let det = Marrone2010::new(small.dx);
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
+        let (mut ws, mut out) = (DetectionWorkspace::default(), SurfaceParticles::default());
+        pool.install(|| det.detect_into(&all, &mut ws, &mut out)).expect("valid input");
+        let (w0, c0) = (Instant::now(), cpu_seconds());
+        for _ in 0..3 {
+            pool.install(|| det.detect_into(&all, &mut ws, &mut out)).expect("valid input");
+        }
+        let (wall, cpu) = (w0.elapsed().as_secs_f64() / 3.0, (cpu_seconds() - c0) / 3.0);
+        println!("marrone2010 {} particles {threads} thread(s): wall {wall:.3} s, CPU {cpu:.3} s; {} surface", all.len(), out.count());
+    }
     for (slabs, threads) in [(1, 1), (2, 1), (2, 2)] {
         time("sphere 100k", &sp, &sn, &BallPivotParams { slabs, ..sphere.clone() }, threads);
         time("cavity plate 158k", &pp, &pn, &BallPivotParams { slabs, ..plate_params.clone() }, threads);
