@@ -88,6 +88,7 @@ fn moving_zone_conserves_mass_momentum_energy_exactly() {
     }
     let n_coarse = p.len();
     let (mut splits, mut merges) = (0, 0);
+    let (mut worst_call, mut worst_op): (f64, f64) = (0.0, 0.0);
     for k in 0..=40 {
         let t = k as f64 * 1e-6; // the zone moves 1 µm = 0.1 dx0 per call, 40 µm in all
         let before = totals(&p);
@@ -97,11 +98,16 @@ fn moving_zone_conserves_mass_momentum_energy_exactly() {
         assert!((after.1 - before.1).norm() / p.mass.iter().sum::<f64>() <= 1e-10, "momentum");
         assert!(((after.2 - before.2) / before.2).abs() <= 1e-10, "energy");
         assert!(s.max_residual <= 1e-12, "per-operation residual {}", s.max_residual);
+        worst_call = worst_call.max(((after.0 - before.0) / before.0).abs()).max(((after.2 - before.2) / before.2).abs());
+        worst_op = worst_op.max(s.max_residual);
         check_invariants(&p, &domain, &refiner, t);
         splits += s.splits;
         merges += s.merges;
     }
-    eprintln!("coarse {n_coarse} -> {} particles, {splits} splits, {merges} merges", p.len());
+    eprintln!(
+        "coarse {n_coarse} -> {} particles, {splits} splits, {merges} merges; worst per call {worst_call:e}, per operation {worst_op:e}",
+        p.len()
+    );
     assert!(splits > 100 && merges > 20, "the moving zone both splits and merges: {splits} splits, {merges} merges");
 }
 
