@@ -29,6 +29,8 @@ pub enum Command {
     Run(Box<commands::run::RunArgs>),
     /// Run the shipped validation cases and compare each error with its tolerance.
     Validate(commands::validate::ValidateArgs),
+    /// Run a weld case once per scattering variant (N, S:n_diff, V:lambda:g) and compare the capillary depth.
+    Sweep(Box<commands::sweep::SweepArgs>),
     /// Serve ray-tracing requests over TCP for a weld running elsewhere (`tracer = "tcp://HOST:PORT"`).
     RaytraceServer(commands::raytrace_server::RaytraceServerArgs),
 }

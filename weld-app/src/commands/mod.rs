@@ -7,6 +7,7 @@ pub mod materials;
 pub mod mesh;
 pub mod raytrace_server;
 pub mod run;
+pub mod sweep;
 pub mod validate;
 
 use crate::cli::Command;
@@ -20,6 +21,7 @@ pub fn dispatch(command: Command, out: &mut dyn std::io::Write) -> Result<(), Ap
         Command::Mesh(a) => mesh::run(*a, out),
         Command::Run(a) => run::run(*a, out),
         Command::Validate(a) => validate::run(a, out),
+        Command::Sweep(a) => sweep::run(*a, out),
         Command::RaytraceServer(a) => raytrace_server::run(a, out),
     }
 }

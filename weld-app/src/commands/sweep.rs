@@ -1,0 +1,136 @@
+//! `weld-app sweep CASE --scattering N,S:0.5,V:3.5:0 [--out DIR]`: runs a weld
+//! case once per scattering variant (in sequence; each run uses both cores),
+//! then writes `comparison.csv`, `comparison.md` and `depth_error_bars.png`
+//! (mean ± std of the capillary depth per variant, the paper's Figs. 7 and 10).
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use clap::Args;
+use sph_core::kernel::{CubicSpline, KernelChoice, WendlandC2, WendlandC4};
+
+use crate::case::load_case;
+use crate::commands::run::{RunArgs, run_with};
+use crate::error::AppError;
+use crate::output::charts::plot_error_bars;
+use crate::output::write_atomic;
+use crate::weld::config::ScatteringVariant;
+
+/// The paper's variants: N; S with n_diff 0.2, 0.5, 1; V with λ_v 1, 3.5, 10 /mm × g 0, 0.5.
+pub const PAPER_VARIANTS: &str = "N,S:0.2,S:0.5,S:1,V:1:0,V:3.5:0,V:10:0,V:1:0.5,V:3.5:0.5,V:10:0.5";
+
+/// Arguments of `weld-app sweep`.
+#[derive(Debug, Clone, Args)]
+pub struct SweepArgs {
+    /// A weld case file (with [laser], [raytracing], [coupling]).
+    pub case: PathBuf,
+    /// Comma-separated variants: N, S:n_diff, V:lambda_per_mm:g (default: the paper's ten).
+    #[arg(long, default_value = PAPER_VARIANTS)]
+    pub scattering: String,
+    /// Output folder (one subfolder per variant; default results/<case>-sweep).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Override the case's end time (e.g. "2 ms"), for shorter sweeps.
+    #[arg(long)]
+    pub end_time: Option<String>,
+    /// No progress bars.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+fn folder_name(v: &str) -> String {
+    v.chars().map(|c| if c.is_ascii_alphanumeric() || c == '.' { c } else { '_' }).collect()
+}
+
+/// Runs the sweep.
+pub fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), AppError> {
+    let variants: Vec<(String, ScatteringVariant)> = args
+        .scattering
+        .split(',')
+        .map(|s| s.trim())
+        .filter(|s| !s.is_empty())
+        .map(|s| ScatteringVariant::parse(s).map(|v| (s.to_string(), v)).map_err(|e| AppError::Usage(format!("--scattering: {e}"))))
+        .collect::<Result<_, _>>()?;
+    if variants.is_empty() {
+        return Err(AppError::Usage("--scattering: give at least one variant".into()));
+    }
+    let base = load_case(&args.case).map_err(|e| AppError::Other(Box::new(e)))?;
+    if base.file.raytracing.is_none() {
+        return Err(AppError::Usage(format!("{}: not a weld case (no [raytracing] section) — sweep needs one", args.case.display())));
+    }
+    let stem = args.case.file_stem().and_then(|s| s.to_str()).unwrap_or("case").to_string();
+    let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("results").join(format!("{stem}-sweep")));
+    std::fs::create_dir_all(&dir).map_err(|e| AppError::io(&dir, e))?;
+    let end = match &args.end_time {
+        Some(s) => Some(crate::case::Duration::parse(s).map_err(|e| AppError::Usage(format!("--end-time: {e}")))?),
+        None => None,
+    };
+    let mut rows = Vec::new();
+    for (label, v) in &variants {
+        let mut case = base.clone();
+        if let Some(rt) = case.file.raytracing.as_mut() {
+            v.apply(rt);
+        }
+        if let Some(e) = end {
+            case.file.simulation.end_time = e;
+        }
+        let sub = dir.join(folder_name(label));
+        writeln!(out, "== variant {label} -> {}", sub.display()).map_err(|e| AppError::io("<stdout>", e))?;
+        let run_args =
+            RunArgs { case: args.case.clone(), out: Some(sub.clone()), restart: None, quiet: args.quiet, stop_after_steps: None };
+        let result = match case.kernel {
+            KernelChoice::CubicSpline => run_with(&case, CubicSpline, &run_args, out),
+            KernelChoice::WendlandC2 => run_with(&case, WendlandC2, &run_args, out),
+            KernelChoice::WendlandC4 => run_with(&case, WendlandC4, &run_args, out),
+        };
+        let summary_path = sub.join("summary.json");
+        let summary: serde_json::Value = std::fs::read(&summary_path)
+            .ok()
+            .and_then(|b| serde_json::from_slice(&b).ok())
+            .ok_or_else(|| AppError::Usage(format!("{}: no summary written ({:?})", summary_path.display(), result.as_ref().err())))?;
+        let w = &summary["weld"];
+        let f = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
+        rows.push((
+            label.clone(),
+            f(&w["capillary_depth_m"]["mean"]),
+            f(&w["capillary_depth_m"]["std"]),
+            f(&w["absorbed_power_w"]["mean"]),
+            f(&w["absorbed_power_w"]["std"]),
+            f(&w["depth_absorbed_correlation"]),
+            summary["status"].as_str().unwrap_or("?").to_string(),
+        ));
+    }
+    let csv_path = dir.join("comparison.csv");
+    write_atomic(&csv_path, |w| {
+        writeln!(w, "variant,depth_mean_m,depth_std_m,absorbed_mean_w,absorbed_std_w,depth_absorbed_correlation,status")?;
+        for r in &rows {
+            writeln!(w, "{},{:e},{:e},{:e},{:e},{:e},{}", r.0, r.1, r.2, r.3, r.4, r.5, r.6)?;
+        }
+        Ok(())
+    })
+    .map_err(|e| AppError::io(&csv_path, e))?;
+    let mut md = String::from(
+        "| variant | depth mean (mm) | depth std (mm) | absorbed mean (W) | absorbed std (W) | corr(depth, P_abs) | status |\n|---|---|---|---|---|---|---|\n",
+    );
+    for r in &rows {
+        md += &format!("| {} | {:.4} | {:.4} | {:.1} | {:.1} | {:.2} | {} |\n", r.0, r.1 * 1e3, r.2 * 1e3, r.3, r.4, r.5, r.6);
+    }
+    let md_path = dir.join("comparison.md");
+    write_atomic(&md_path, |w| w.write_all(md.as_bytes())).map_err(|e| AppError::io(&md_path, e))?;
+    let labels: Vec<String> = rows.iter().map(|r| r.0.clone()).collect();
+    let means: Vec<f64> = rows.iter().map(|r| if r.1.is_finite() { r.1 } else { 0.0 }).collect();
+    let stds: Vec<f64> = rows.iter().map(|r| if r.2.is_finite() { r.2 } else { 0.0 }).collect();
+    plot_error_bars(
+        &dir.join("depth_error_bars.png"),
+        &format!("{stem}: capillary depth (quasi-steady)"),
+        "capillary depth (mm)",
+        &labels,
+        &means,
+        &stds,
+        1e3,
+    )
+    .map_err(|e| AppError::Other(Box::new(e)))?;
+    write!(out, "{md}").map_err(|e| AppError::io("<stdout>", e))?;
+    writeln!(out, "comparison written to {}", dir.display()).map_err(|e| AppError::io("<stdout>", e))?;
+    Ok(())
+}

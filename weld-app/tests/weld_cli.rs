@@ -1,0 +1,128 @@
+//! `weld-app run` / `sweep` on a tiny weld case (conduction only so that it runs
+//! in seconds): outputs, restart through ray-tracing calls, bad weld input.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const CASE: &str = r#"
+description = "tiny conduction-only weld for the tests"
+[simulation]
+dimension = 3
+particle_spacing = "20 um"
+end_time = "30 us"
+domain_min = ["-0.3 mm", "-0.3 mm", "-0.3 mm"]
+domain_max = ["0.3 mm", "0.3 mm", "0.1 mm"]
+[physics]
+fluid = false
+[[materials]]
+name = "ti"
+material = "Ti6Al4V"
+sound_speed_m_s = 50.0
+[[blocks]]
+material = "ti"
+temperature_k = 293.0
+shapes = [{ type = "box", min = ["-0.2 mm", "-0.2 mm", "-0.2 mm"], max = ["0.2 mm", "0.2 mm", 0] }]
+[laser]
+power_w = 84.0
+focal_diameter = "0.1 mm"
+start = ["-0.05 mm", 0]
+feed_velocity_m_s = [0.15, 0.0]
+top_z = 0
+[raytracing]
+interval = "5 us"
+rays = 2000
+seed = 3
+[coupling]
+capillary_radius = "0.15 mm"
+cross_section_times = ["20 us"]
+[output]
+snapshot_interval = "10 us"
+checkpoint_interval = "10 us"
+"#;
+
+fn weld_app(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_weld-app")).args(args).output().expect("weld-app runs")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("keyhole-weld-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write_case(dir: &Path, text: &str) -> PathBuf {
+    let p = dir.join("tiny_weld.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn run_writes_the_weld_outputs_and_restarts_bit_identically() {
+    let dir = tmp("run");
+    let case = write_case(&dir, CASE);
+    let full = dir.join("full");
+    let out = weld_app(&["run", case.to_str().unwrap(), "--out", full.to_str().unwrap(), "--quiet"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let ts = std::fs::read_to_string(full.join("timeseries.csv")).unwrap();
+    let header = ts.lines().next().unwrap();
+    for col in ["time_s", "capillary_depth_m", "absorbed_power_w", "escaped_power_w", "max_temperature_k", "melt_volume_m3", "particles"] {
+        assert!(header.split(',').any(|c| c == col), "missing column {col} in {header}");
+    }
+    assert_eq!(ts.lines().count(), 1 + 6, "one row per ray-tracing call at 0, 5, ..., 25 us");
+    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(full.join("summary.json")).unwrap()).unwrap();
+    let w = &summary["weld"];
+    assert_eq!(w["ray_tracing_calls"], 6);
+    let l = &w["energy_ledger_j"];
+    assert!(l["optics_residual"].as_f64().unwrap().abs() < 1e-9 * l["laser_in"].as_f64().unwrap());
+    assert!(l["metal_residual"].as_f64().unwrap().abs() < 1e-9 * l["deposited_into_sph"].as_f64().unwrap());
+    for f in
+        ["capillary.pvd", "capillary_000000.vtp", "particles.pvd", "depth_power.png", "cross_section_0.020ms.png", "sph_timeseries.csv"]
+    {
+        assert!(full.join(f).exists(), "{f} missing");
+    }
+    // interrupted after 7 steps, then restarted: identical timeseries
+    let part = dir.join("part");
+    let out = weld_app(&["run", case.to_str().unwrap(), "--out", part.to_str().unwrap(), "--quiet", "--stop-after-steps", "7"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = weld_app(&["run", case.to_str().unwrap(), "--restart", part.to_str().unwrap(), "--quiet"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(std::fs::read_to_string(part.join("timeseries.csv")).unwrap(), ts);
+}
+
+#[test]
+fn bad_weld_cases_are_rejected_before_the_run() {
+    let dir = tmp("bad");
+    for (from, to, needle) in [
+        (r#"start = ["-0.05 mm", 0]"#, r#"start = ["2 mm", 0]"#, "outside the workpiece"),
+        (r#"focal_diameter = "0.1 mm""#, r#"focal_diameter = "5 um""#, "below the particle spacing"),
+        ("power_w = 84.0", "power_w = -84.0", "positive"),
+        ("[coupling]\ncapillary_radius = \"0.15 mm\"", "[coupling]\ncapillary_radius = \"0.05 mm\"", "capillary_radius"),
+        ("[raytracing]\n", "[raytracing]\nbogus = 1\n", "unknown field"),
+        ("[coupling]\ncapillary_radius = \"0.15 mm\"\ncross_section_times = [\"20 us\"]\n", "", "all three sections"),
+    ] {
+        assert!(CASE.contains(from), "test setup: {from}");
+        let case = write_case(&dir, &CASE.replace(from, to));
+        let out_dir = dir.join("never");
+        let out = weld_app(&["run", case.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--quiet"]);
+        assert!(!out.status.success(), "{needle}: accepted");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "expected `{needle}` in: {err}");
+        assert!(!out_dir.join("timeseries.csv").exists(), "{needle}: the run started");
+    }
+}
+
+#[test]
+fn sweep_compares_scattering_variants() {
+    let dir = tmp("sweep");
+    let case = write_case(&dir, &CASE.replace(r#"end_time = "30 us""#, r#"end_time = "10 us""#));
+    let out_dir = dir.join("sweep");
+    let out = weld_app(&["sweep", case.to_str().unwrap(), "--scattering", "N,S:1,V:3.5:0", "--out", out_dir.to_str().unwrap(), "--quiet"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(out_dir.join("comparison.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 4, "{csv}");
+    assert!(csv.contains("\nN,") && csv.contains("\nS:1,") && csv.contains("\nV:3.5:0,"));
+    assert!(out_dir.join("depth_error_bars.png").exists());
+    let bad = weld_app(&["sweep", case.to_str().unwrap(), "--scattering", "Q:1"]);
+    assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("--scattering"));
+}
