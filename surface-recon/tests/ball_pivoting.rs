@@ -194,14 +194,17 @@ fn cavity_shape_sweep() {
     }
 }
 
+/// The raw lattice staircase (not the mesher) adds area: measured +0.6 % on the small plate and
+/// +2.4 % at full size. Checked to stay a small excess (0 to 3 %) of the smooth analytic area.
 #[test]
-#[ignore = "prints the staircase area excess of lattice plates"]
-fn lattice_area_report() {
+#[ignore = "full size, run with --ignored in release"]
+fn lattice_area_excess_is_the_staircase() {
     for plate in [small_plate(true), full_plate()] {
         let (pts, nrm) = plate.surface();
         let (mesh, _) = reconstruct(&pts, &nrm, &BallPivotParams::from_spacing(plate.dx)).unwrap();
-        // The lattice mesh spans the particle centres: half a spacing inside the analytic surfaces.
-        println!("mesh area {:.6e}, analytic {:.6e}, ratio {:.4}", mesh.area(), plate.open_area(), mesh.area() / plate.open_area());
+        let ratio = mesh.area() / plate.open_area();
+        println!("mesh area {:.6e}, analytic {:.6e}, ratio {ratio:.4}", mesh.area(), plate.open_area());
+        assert!((1.0..1.03).contains(&ratio), "staircase area ratio {ratio}");
     }
 }
 
@@ -217,7 +220,7 @@ fn projected_plate_area(plate: CavityPlate) -> (f64, f64) {
 
 /// Lattice surface particles moved onto the smooth surface (top plane and paraboloid): the
 /// mesh area must match the analytic area within 2 %. (On the raw lattice the staircase adds
-/// about 2.4 % on the full-size plate — see `lattice_area_report`.)
+/// about 2.4 % on the full-size plate — see `lattice_area_excess_is_the_staircase`.)
 #[test]
 fn cavity_area_within_two_percent() {
     let (area, analytic) = projected_plate_area(small_plate(true));
@@ -231,38 +234,6 @@ fn cavity_area_within_two_percent_full_size() {
     let (area, analytic) = projected_plate_area(full_plate());
     println!("area {area} analytic {analytic}");
     assert!((area - analytic).abs() / analytic < 0.02, "area {area} vs {analytic}");
-}
-
-#[test]
-#[ignore = "debug"]
-fn debug_holes() {
-    let plate = full_plate();
-    let (pts, _) = plate.surface();
-    let (proj, nrm): (Vec<_>, Vec<_>) = pts.iter().map(|p| plate.project(p)).unzip();
-    let (mesh, _) = reconstruct(&proj, &nrm, &BallPivotParams::from_spacing(plate.dx)).unwrap();
-    let mut count = std::collections::HashMap::new();
-    for t in &mesh.triangles {
-        for e in 0..3 {
-            let (a, b) = (t[e], t[(e + 1) % 3]);
-            *count.entry((a.min(b), a.max(b))).or_insert(0) += 1;
-        }
-    }
-    let (ax, ay) = (1e-3, 0.8e-3);
-    for ((a, b), c) in count {
-        if c == 1 {
-            let p = proj[a as usize];
-            let r = ((p.x - ax).powi(2) + (p.y - ay).powi(2)).sqrt();
-            if r < 0.3e-3 {
-                let q = proj[b as usize];
-                println!(
-                    "edge {a}-{b}: r = {:.4} dx, z = {:.4} dx, len {:.4} dx",
-                    r / plate.dx,
-                    (plate.top() - p.z) / plate.dx,
-                    (p - q).norm() / plate.dx
-                );
-            }
-        }
-    }
 }
 
 /// Deterministic pseudo-random numbers in [−1, 1).
