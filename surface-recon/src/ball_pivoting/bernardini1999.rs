@@ -279,26 +279,31 @@ fn reconstruct_slabs(ws: &mut BallPivotWorkspace, params: &BallPivotParams, axis
             sub.stats.seeds = run_radii(sub, params, false, false, Some(zone));
         });
     }
+    // Merge. The stitching pass only ever touches front vertices and orphans (internal vertices
+    // are refused), so only edges between two front vertices are copied into the global edge
+    // map; per-point state and triangles are copied in slab order (deterministic).
     let mut seeds = 0;
     for k in 0..slabs {
-        seeds += ws.slab_ws[k].stats.seeds;
-        for t in 0..ws.slab_ws[k].triangles.len() {
-            let tri = ws.slab_ws[k].triangles[t];
-            let idx = &ws.slab_index[k];
-            let g = [idx[tri[0] as usize], idx[tri[1] as usize], idx[tri[2] as usize]];
-            add_triangle(ws, g, false);
+        let (sub, idx) = (&ws.slab_ws[k], &ws.slab_index[k]);
+        seeds += sub.stats.seeds;
+        for (l, &g) in idx.iter().enumerate() {
+            ws.used[g as usize] = sub.used[l];
+            ws.front_count[g as usize] = sub.front_count[l];
         }
-    }
-    // Every edge still on the front becomes a boundary edge, in triangle order (deterministic).
-    for t in 0..ws.triangles.len() {
-        let tri = ws.triangles[t];
-        for e in 0..3 {
-            let k = key(tri[e], tri[(e + 1) % 3]);
-            if let Some(edge) = ws.edges.get_mut(&k)
-                && edge.state == EdgeState::Active
-            {
-                edge.state = EdgeState::Boundary;
-                ws.boundary.push(k);
+        for tri in &sub.triangles {
+            ws.triangles.push([idx[tri[0] as usize], idx[tri[1] as usize], idx[tri[2] as usize]]);
+            for e in 0..3 {
+                let (a, b) = (tri[e], tri[(e + 1) % 3]);
+                if sub.front_count[a as usize] == 0 || sub.front_count[b as usize] == 0 {
+                    continue;
+                }
+                let Some(edge) = sub.edges.get(&key(a, b)) else { continue };
+                let state = if edge.state == EdgeState::Inner { EdgeState::Inner } else { EdgeState::Boundary };
+                let gk = key(idx[a as usize], idx[b as usize]);
+                ws.edges.insert(gk, Edge { opp: idx[edge.opp as usize], state });
+                if state == EdgeState::Boundary {
+                    ws.boundary.push(gk);
+                }
             }
         }
     }
