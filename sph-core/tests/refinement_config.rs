@@ -55,3 +55,12 @@ fn non_positive_spacing_is_rejected() {
     c.finest_spacing_m = 0.0;
     assert_eq!(field(c.validate().unwrap_err()), "finest_spacing_m");
 }
+
+#[test]
+fn finest_zone_must_contain_the_beam() {
+    let off = "[[zones]]\ntype = \"box\"\nmin_offset_m = [1e-4, -3e-4, -9e-4]\nmax_offset_m = [5e-4, 3e-4, 1e-4]\n\
+[[zones]]\ntype = \"box\"\nmin_offset_m = [-1e-3, -1e-3, -2e-3]\nmax_offset_m = [1e-3, 1e-3, 1e-3]\n";
+    let e = parse(off).unwrap().validate().unwrap_err();
+    assert_eq!(field(e.clone()), "zones[0]", "{e}");
+    assert!(e.to_string().contains("beam"), "{e}");
+}

@@ -153,7 +153,8 @@ impl RefinementConfig {
     }
 
     /// Checks every field: positive finite spacing, 1 ≤ levels ≤ 16,
-    /// `zones.len() == levels − 1`, finite zone numbers, and nesting: zone k+1
+    /// `zones.len() == levels − 1`, finite zone numbers, the finest zone
+    /// containing the reference point (the beam), and nesting: zone k+1
     /// must enclose zone k with a gap of at least two level-(k+1) spacings plus
     /// the merge hysteresis on every side, so that at least two layers of
     /// level-(k+1) particles always separate level k from level k+2 (beam
@@ -202,6 +203,14 @@ impl RefinementConfig {
                     }
                 }
             }
+        }
+        if let Some(ZoneShape::Box { min_offset_m, max_offset_m }) = self.zones.first()
+            && (0..3).any(|a| min_offset_m[a] > 0.0 || max_offset_m[a] < 0.0)
+        {
+            return Err(invalid(
+                "zones[0]",
+                "the finest zone must contain the reference point (the beam spot): min_offset_m ≤ 0 ≤ max_offset_m on every axis",
+            ));
         }
         for k in 0..self.zones.len().saturating_sub(1) {
             let gap = (2.0 + self.merge_hysteresis) * self.spacing_m(k + 1);
