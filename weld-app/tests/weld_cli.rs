@@ -112,6 +112,40 @@ fn bad_weld_cases_are_rejected_before_the_run() {
     }
 }
 
+const REFINEMENT: &str = r#"
+[refinement]
+finest_spacing_m = 2e-5
+levels = 2
+reference_point_m = [-5e-5, 0.0, 0.0]
+velocity_m_s = [0.15, 0.0, 0.0]
+zones = [{ type = "box", min_offset_m = [-1.2e-4, -1.2e-4, -1.6e-4], max_offset_m = [1.2e-4, 1.2e-4, 1e-4] }]
+"#;
+
+/// A refined weld case runs and conserves energy through splits/merges; a
+/// zone that misses the beam is rejected before the run.
+#[test]
+fn refined_weld_runs_and_bad_zones_are_rejected() {
+    let dir = tmp("refined");
+    let case = write_case(&dir, &format!("{CASE}{REFINEMENT}").replace(r#"end_time = "30 us""#, r#"end_time = "10 us""#));
+    let out_dir = dir.join("out");
+    let out = weld_app(&["run", case.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--quiet"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(out_dir.join("summary.json")).unwrap()).unwrap();
+    let particles = summary["particles"].as_u64().unwrap();
+    assert!(particles < 4000, "refined block has {particles} particles, uniform fine has 4000");
+    assert!(summary["refinement"]["merges"].as_u64().unwrap() > 0);
+    assert!(summary["refinement"]["max_conservation_residual"].as_f64().unwrap() < 1e-10);
+    let l = &summary["weld"]["energy_ledger_j"];
+    assert!(l["metal_residual"].as_f64().unwrap().abs() < 1e-9 * l["deposited_into_sph"].as_f64().unwrap());
+    let bad = write_case(
+        &dir,
+        &format!("{CASE}{REFINEMENT}").replace("reference_point_m = [-5e-5, 0.0, 0.0]", "reference_point_m = [1.5e-4, 0.0, 0.0]"),
+    );
+    let out = weld_app(&["run", bad.to_str().unwrap(), "--out", dir.join("never").to_str().unwrap(), "--quiet"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("does not contain the beam"), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
 #[test]
 fn sweep_compares_scattering_variants() {
     let dir = tmp("sweep");

@@ -404,6 +404,11 @@ pub struct CaseFile {
     /// (see `sph_core::free_surface::FreeSurfaceConfig`; absent: none of them).
     #[serde(default)]
     pub free_surface: Option<sph_core::free_surface::FreeSurfaceConfig>,
+    /// `[refinement]`: multilevel particle refinement that follows the laser
+    /// (see `sph_core::refinement::RefinementConfig`; absent: uniform spacing).
+    /// `particle_spacing` must then equal its `finest_spacing_m`.
+    #[serde(default)]
+    pub refinement: Option<sph_core::refinement::RefinementConfig>,
     /// `[laser]` of a weld case (with `[raytracing]` and `[coupling]`).
     #[serde(default)]
     pub laser: Option<crate::weld::config::LaserSection>,

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use sph_core::free_surface::{EvaporationLedger, EvaporationProbe, remove_evaporated};
 use sph_core::kernel::Kernel;
+use sph_core::refinement::Refiner;
 use sph_core::solver::Solver;
 
 use super::driver::{WeldDriver, WeldSections, WeldState, validate_sections};
@@ -38,6 +39,8 @@ pub struct RunHooks {
     /// Evaporated particles.
     pub evaporation: EvaporationLedger,
     cross_sections_done: Vec<f64>,
+    /// Multilevel refinement (`[refinement]`).
+    pub refiner: Option<Refiner>,
 }
 
 fn usage(e: impl std::fmt::Display) -> AppError {
@@ -49,6 +52,23 @@ pub fn install<K: Kernel + 'static>(case: &Case, solver: &mut Solver<K>) -> Resu
     let f = &case.file;
     let path = case.path.display();
     let mut hooks = RunHooks::default();
+    if let Some(rc) = &f.refinement {
+        rc.validate().map_err(|e| usage(format!("{path}: [refinement] {e}")))?;
+        let dx = solver.particle_spacing_m();
+        if (rc.finest_spacing_m - dx).abs() > 1e-9 * dx {
+            return Err(usage(format!(
+                "{path}: [refinement] finest_spacing_m = {} m must equal [simulation] particle_spacing = {dx} m",
+                rc.finest_spacing_m
+            )));
+        }
+        let mut refiner = Refiner::for_solver(rc, solver).map_err(|e| usage(format!("{path}: [refinement] {e}")))?;
+        // The blocks were filled at the finest spacing: coarsen them outside the zones.
+        let domain = solver.config().domain.clone();
+        let t = solver.time_s();
+        refiner.refine_particles(solver.particles_mut(), &domain, t, true);
+        solver.update_thermodynamics();
+        hooks.refiner = Some(refiner);
+    }
     if let Some(fs) = &f.free_surface {
         if f.physics.surface_losses && fs.evaporation {
             return Err(usage(format!(
@@ -75,6 +95,9 @@ pub fn install<K: Kernel + 'static>(case: &Case, solver: &mut Solver<K>) -> Resu
                 }
             }
             validate_sections(&sections, dx, lo, hi).map_err(|e| usage(format!("{path}: {e}")))?;
+            if let Some(rc) = &f.refinement {
+                check_zone_contains_beam(rc, &sections).map_err(|e| usage(format!("{path}: {e}")))?;
+            }
             let material = solver.materials()[p.material[first] as usize].model.clone();
             hooks.weld = Some(WeldDriver::new(sections, solver, material.as_ref(), lo[2])?);
         }
@@ -85,6 +108,35 @@ pub fn install<K: Kernel + 'static>(case: &Case, solver: &mut Solver<K>) -> Resu
         }
     }
     Ok(hooks)
+}
+
+/// The finest refinement zone must contain the beam axis on the top surface
+/// and move with the feed; otherwise the capillary would form in coarse particles.
+fn check_zone_contains_beam(rc: &sph_core::refinement::RefinementConfig, s: &WeldSections) -> Result<(), String> {
+    use sph_core::refinement::ZoneShape;
+    let l = &s.laser;
+    let v = rc.velocity_m_s;
+    if (v.x - l.feed_velocity_m_s[0]).abs() > 1e-12 || (v.y - l.feed_velocity_m_s[1]).abs() > 1e-12 {
+        return Err(format!(
+            "[refinement] velocity_m_s = [{}, {}, {}] must equal the laser feed [{}, {}, 0] so that the zones follow the beam",
+            v.x, v.y, v.z, l.feed_velocity_m_s[0], l.feed_velocity_m_s[1]
+        ));
+    }
+    let [bx, by] = l.axis_xy_m(0.0);
+    let d = nalgebra::Vector3::new(bx, by, l.top_z.0) - rc.reference_point_m;
+    let inside = match rc.zones.first() {
+        Some(ZoneShape::Box { min_offset_m, max_offset_m }) => (0..3).all(|k| d[k] >= min_offset_m[k] && d[k] <= max_offset_m[k]),
+        Some(ZoneShape::BeamCylinder { radius_m, depth_m, height_m }) => {
+            (d.x * d.x + d.y * d.y).sqrt() <= *radius_m && d.z >= -depth_m && d.z <= *height_m
+        }
+        None => true,
+    };
+    if !inside {
+        return Err(format!(
+            "[refinement] the finest zone does not contain the beam axis ({bx}, {by}) m on the top surface: move reference_point_m onto the laser start or enlarge zones[0]"
+        ));
+    }
+    Ok(())
 }
 
 impl RunHooks {
@@ -108,6 +160,9 @@ impl RunHooks {
         }
         if self.evaporation_on {
             remove_evaporated(solver, &mut self.evaporation);
+        }
+        if let Some(r) = &mut self.refiner {
+            r.after_step(solver);
         }
         let Some(w) = &mut self.weld else { return Ok(()) };
         w.after_step(dt_s);
@@ -185,6 +240,14 @@ impl RunHooks {
         let mut extra = serde_json::Map::new();
         if self.evaporation_on || self.evaporation_probe.is_some() {
             extra.insert("evaporation".into(), serde_json::to_value(self.evaporation).unwrap_or(Value::Null));
+        }
+        if let Some(r) = &self.refiner {
+            let t = r.totals();
+            extra.insert(
+                "refinement".into(),
+                serde_json::json!({"splits": t.splits, "merges": t.merges, "refused_molten": t.refused_molten,
+                    "refused_outside": t.refused_outside, "particles": t.particles, "max_conservation_residual": t.max_residual}),
+            );
         }
         if let Some(w) = &self.weld {
             report::write_timeseries(&dir.join("timeseries.csv"), &w.state.rows)?;
