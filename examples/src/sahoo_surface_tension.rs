@@ -52,7 +52,9 @@ impl SahooParameters {
     /// σ(T) in N/m.
     pub fn sigma_n_m(&self, t_k: f64) -> f64 {
         let k = self.k1 * (-self.delta_h0_j_mol / (GAS_CONSTANT_J_MOL_K * t_k)).exp();
-        self.sigma_m_n_m - self.a_n_m_k * (t_k - self.melting_k) - GAS_CONSTANT_J_MOL_K * t_k * self.gamma_s_mol_m2 * (1.0 + k * self.activity).ln()
+        self.sigma_m_n_m
+            - self.a_n_m_k * (t_k - self.melting_k)
+            - GAS_CONSTANT_J_MOL_K * t_k * self.gamma_s_mol_m2 * (1.0 + k * self.activity).ln()
     }
 
     /// dσ/dT in N/(m K), analytic.
