@@ -1,7 +1,9 @@
 //! Wall and CPU time of the reconstruction on the clouds, for the README when the
 //! machine is shared (criterion measures wall time only, which other processes inflate).
 //!
-//! `cargo run --release -p surface-recon --example bpa_timing`
+//! `cargo run --release -p surface-recon --example bpa_timing [-- --write-ply DIR]`
+//! (`--write-ply` also writes the two clouds, with normals, as binary PLY files into DIR for
+//! `weld-app mesh`).
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -52,6 +54,18 @@ fn main() {
     let plate = CavityPlate { n: [400, 320, 210], dx: 0.005e-3, radius: 0.25e-3, depth: 1.0e-3, open: true };
     let (pp, pn) = plate.surface();
     let plate_params = BallPivotParams::from_spacing(plate.dx);
+    let args: Vec<String> = std::env::args().collect();
+    if let Some(i) = args.iter().position(|a| a == "--write-ply") {
+        let dir = std::path::PathBuf::from(args.get(i + 1).map(String::as_str).unwrap_or("."));
+        for (name, p, n) in [("sphere_100k.ply", &sp, &sn), ("cavity_plate_158k.ply", &pp, &pn)] {
+            let cloud = surface_recon::PointCloud { points: p.clone(), normals: Some(n.clone()) };
+            let path = dir.join(name);
+            match surface_recon::io::write_ply_points(&path, &cloud, surface_recon::io::PlyFormat::BinaryLittleEndian) {
+                Ok(()) => println!("wrote {}", path.display()),
+                Err(e) => eprintln!("error: {e}"),
+            }
+        }
+    }
     // Detection on all particles of a 100 × 80 × 30 plate with a cavity (dx 0.02 mm).
     let small = CavityPlate { n: [100, 80, 30], dx: 0.02e-3, radius: 0.25e-3, depth: 0.4e-3, open: false };
     let (all, _) = small.particles();

@@ -179,7 +179,7 @@ pub fn mesh(args: &MeshArgs) -> Result<MeshReport, AppError> {
         };
         (cloud.points.clone(), n, None)
     };
-    let detect_seconds = t0.elapsed().as_secs_f64();
+    let detect_seconds = if args.detect { t0.elapsed().as_secs_f64() } else { 0.0 };
     let params = BallPivotParams { radii: radii.clone(), ..BallPivotParams::default() };
     let t1 = Instant::now();
     let (mesh, stats) = reconstruct(&points, &normals, &params).map_err(|e| other(format!("{input}: {e}")))?;
