@@ -2,7 +2,9 @@
 //!
 //! Particles are binned into cubic cells of edge ≥ r_c + skin and sorted by cell
 //! with a counting sort (no hash map). Each particle's list holds every other
-//! particle within r_c + skin (minimum image on periodic axes), sorted by index
+//! particle within r_c + skin (minimum image on periodic axes; with per-particle
+//! smoothing lengths r_c = κ(h_i + h_j)/2; with [`NeighbourSearch::update_for_particles`]
+//! the lists of wall particles hold only non-wall particles), sorted by index
 //! so that sums run in the same order whenever the lists are rebuilt (restarts
 //! are bit-identical). Lists are rebuilt when some particle has moved more than
 //! skin/2 since the last build; the per-particle vectors keep their capacity, so
@@ -12,6 +14,7 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use crate::domain::Domain;
+use crate::particles::{ParticleFlags, Particles};
 
 /// Neighbour lists over a particle set (see the module docs).
 #[derive(Clone, Debug, Default)]
@@ -68,7 +71,7 @@ impl NeighbourSearch {
     /// Brings the lists up to date for interaction radius `cutoff_m`; returns
     /// whether they were rebuilt.
     pub fn update(&mut self, domain: &Domain, positions: &[Vector3<f64>], cutoff_m: f64) -> bool {
-        self.update_impl(domain, positions, cutoff_m, None)
+        self.update_impl(domain, positions, cutoff_m, None, None)
     }
 
     /// As [`update`](Self::update) for particles of different smoothing lengths:
@@ -83,27 +86,51 @@ impl NeighbourSearch {
         support_factor: f64,
     ) -> bool {
         let h_max = smoothing_lengths.iter().fold(0.0f64, |a, &b| a.max(b));
-        self.update_impl(domain, positions, support_factor * h_max, Some((smoothing_lengths, support_factor)))
+        self.update_impl(domain, positions, support_factor * h_max, Some((smoothing_lengths, support_factor)), None)
     }
 
-    fn update_impl(&mut self, domain: &Domain, positions: &[Vector3<f64>], cutoff_m: f64, h: Option<(&[f64], f64)>) -> bool {
+    /// The solver's update: mean-h pairs as in
+    /// [`update_with_smoothing_lengths`](Self::update_with_smoothing_lengths), and
+    /// the lists of wall particles ([`ParticleFlags::WALL`]) hold only their
+    /// non-wall neighbours (walls never interact with walls).
+    pub fn update_for_particles(&mut self, domain: &Domain, particles: &Particles, support_factor: f64) -> bool {
+        let h_max = particles.smoothing_length.iter().fold(0.0f64, |a, &b| a.max(b));
+        let h = Some((&particles.smoothing_length[..], support_factor));
+        self.update_impl(domain, &particles.position, support_factor * h_max, h, Some(&particles.flags))
+    }
+
+    fn update_impl(
+        &mut self,
+        domain: &Domain,
+        positions: &[Vector3<f64>],
+        cutoff_m: f64,
+        h: Option<(&[f64], f64)>,
+        flags: Option<&[ParticleFlags]>,
+    ) -> bool {
         let need = !self.valid || self.reference.len() != positions.len() || cutoff_m > self.cutoff_m || {
             let half_skin2 = (0.5 * self.skin_m).powi(2);
             let reference = &self.reference;
             positions.par_iter().zip(reference.par_iter()).any(|(x, x0)| domain.min_image(x - x0).norm_squared() > half_skin2)
         };
         if need {
-            self.rebuild_impl(domain, positions, cutoff_m, h);
+            self.rebuild_impl(domain, positions, cutoff_m, h, flags);
         }
         need
     }
 
     /// Rebuilds the lists now from `positions`.
     pub fn rebuild(&mut self, domain: &Domain, positions: &[Vector3<f64>], cutoff_m: f64) {
-        self.rebuild_impl(domain, positions, cutoff_m, None)
+        self.rebuild_impl(domain, positions, cutoff_m, None, None)
     }
 
-    fn rebuild_impl(&mut self, domain: &Domain, positions: &[Vector3<f64>], cutoff_m: f64, h: Option<(&[f64], f64)>) {
+    fn rebuild_impl(
+        &mut self,
+        domain: &Domain,
+        positions: &[Vector3<f64>],
+        cutoff_m: f64,
+        h: Option<(&[f64], f64)>,
+        flags: Option<&[ParticleFlags]>,
+    ) {
         let n = positions.len();
         self.cutoff_m = cutoff_m;
         self.rebuilds += 1;
@@ -183,6 +210,7 @@ impl NeighbourSearch {
         self.lists.par_iter_mut().enumerate().for_each(|(i, list)| {
             list.clear();
             let xi = positions[i];
+            let wall_i = flags.is_some_and(|f| f[i].has(ParticleFlags::WALL));
             let c = cell_coord(&xi);
             let mut cells = [0usize; 27];
             let mut n_found = 0;
@@ -219,7 +247,7 @@ impl NeighbourSearch {
             }
             for &cell in &cells[..n_found] {
                 for &j in &sorted[cell_start[cell] as usize..cell_start[cell + 1] as usize] {
-                    if j as usize == i {
+                    if j as usize == i || (wall_i && flags.is_some_and(|f| f[j as usize].has(ParticleFlags::WALL))) {
                         continue;
                     }
                     let r2 = domain.min_image(xi - positions[j as usize]).norm_squared();
@@ -282,6 +310,35 @@ mod tests {
         for i in 0..x.len() {
             let expect: Vec<u32> =
                 (0..x.len()).filter(|&j| j != i && (x[i] - x[j]).norm() < 2.0 * 0.5 * (h[i] + h[j])).map(|j| j as u32).collect();
+            assert_eq!(ns.of(i), &expect[..], "particle {i}");
+        }
+    }
+
+    #[test]
+    fn wall_lists_hold_only_non_wall_neighbours() {
+        let domain = Domain::new(Dimension::Two, Vector3::zeros(), Vector3::new(2.0, 2.0, 0.0));
+        let mut p = Particles::default();
+        for k in 0..100 {
+            let mut flags = ParticleFlags::default();
+            flags.set(ParticleFlags::WALL, k < 30);
+            p.push(crate::particles::ParticleInit {
+                position: Vector3::new((k % 10) as f64 * 0.2, (k / 10) as f64 * 0.2, 0.0),
+                velocity: Vector3::zeros(),
+                mass_kg: 1.0,
+                density_kg_m3: 1.0,
+                enthalpy_j_kg: 0.0,
+                material: 0,
+                smoothing_length_m: 0.2,
+                flags,
+            });
+        }
+        let mut ns = NeighbourSearch::new(0.0);
+        ns.update_for_particles(&domain, &p, 2.0);
+        for i in 0..p.len() {
+            let expect: Vec<u32> = (0..p.len())
+                .filter(|&j| j != i && (p.position[i] - p.position[j]).norm() < 0.4 && !(p.is_wall(i) && p.is_wall(j)))
+                .map(|j| j as u32)
+                .collect();
             assert_eq!(ns.of(i), &expect[..], "particle {i}");
         }
     }

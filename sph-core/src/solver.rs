@@ -456,12 +456,7 @@ impl<K: Kernel> Solver<K> {
         let n = self.particles.len();
         self.ws.resize(n);
         let t0 = std::time::Instant::now();
-        let rebuilt = self.neighbours.update_with_smoothing_lengths(
-            &self.config.domain,
-            &self.particles.position,
-            &self.particles.smoothing_length,
-            self.kernel.support_factor(),
-        );
+        let rebuilt = self.neighbours.update_for_particles(&self.config.domain, &self.particles, self.kernel.support_factor());
         self.neighbour_time_s += t0.elapsed().as_secs_f64();
 
         self.prepare();
