@@ -30,6 +30,8 @@ struct Mie {
 }
 
 /// Bohren & Huffman's BHMIE: size parameter `x`, relative index `m` (n + ik), cosines `mu`.
+// Bohren & Huffman index the series by n directly; an iterator would obscure the recurrences.
+#[allow(clippy::needless_range_loop)]
 fn bhmie(x: f64, m: Complex<f64>, mu: &[f64]) -> Mie {
     let nstop = (x + 4.0 * x.powf(1.0 / 3.0) + 2.0).ceil() as usize;
     let y = m * x;

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use keyhole_examples::sahoo_surface_tension::{SahooMaterial, SahooParameters};
-use materials::{MaterialModel, MaterialRegistry};
+use materials::MaterialRegistry;
 
 #[test]
 fn analytic_gradient_matches_finite_differences_to_1e_6() {

@@ -93,10 +93,10 @@ impl<K: Kernel> HeatSource<K> for LaserHeatSource {
         let p = ctx.particles;
         let mut total = 0.0;
         let aligned = lp.aligned_len == p.len() && lp.ids.as_slice() == p.id.as_slice();
-        for i in 0..p.len() {
+        for (i, d) in dh_dt.iter_mut().enumerate().take(p.len()) {
             let q = if aligned { lp.power_w[i] } else { lp.power_of(p.id[i]) };
             if q != 0.0 {
-                dh_dt[i] += q / p.mass[i];
+                *d += q / p.mass[i];
                 total += q;
             }
         }

@@ -355,7 +355,7 @@ impl ScatteringVariant {
             }
             ["V", l, g] | ["v", l, g] => {
                 let (lambda_per_mm, g) = (num(l, "lambda_per_mm")?, num(g, "g")?);
-                if !(lambda_per_mm > 0.0) || !(g > -1.0 && g < 1.0) {
+                if lambda_per_mm.is_nan() || lambda_per_mm <= 0.0 || g.is_nan() || g <= -1.0 || g >= 1.0 {
                     return Err(format!("scattering variant `{s}`: need lambda_per_mm > 0 and -1 < g < 1"));
                 }
                 Ok(ScatteringVariant::Volume { lambda_per_mm, g })

@@ -169,7 +169,7 @@ pub fn validate_sections(s: &WeldSections, spacing_m: f64, workpiece_min_m: [f64
             l.top_z.0, workpiece_max_m[2]
         ));
     }
-    if !(s.raytracing.interval.0 > 0.0) {
+    if s.raytracing.interval.0.is_nan() || s.raytracing.interval.0 <= 0.0 {
         return Err("raytracing.interval: must be positive".into());
     }
     s.raytracing.trace_config()?;

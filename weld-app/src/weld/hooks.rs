@@ -173,7 +173,7 @@ impl RunHooks {
             .cross_section_times
             .iter()
             .map(|d| d.0)
-            .filter(|&ts| t >= ts && !self.cross_sections_done.iter().any(|&done| done == ts))
+            .filter(|&ts| t >= ts && !self.cross_sections_done.contains(&ts))
             .collect();
         for ts in due {
             self.cross_sections_done.push(ts);
