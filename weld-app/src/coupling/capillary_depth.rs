@@ -11,8 +11,6 @@
 //! in the paper's Fig. 6. A column with no metal at all (full penetration)
 //! reports the workpiece thickness z_top − z_bottom.
 
-use nalgebra::Point3;
-
 /// Where to look.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DepthProbe {
@@ -40,18 +38,21 @@ pub struct DepthProbe {
 /// let probe = DepthProbe { axis_xy_m: [4.5 * dx, 4.5 * dx], radius_m: 3.0 * dx, top_z_m: 0.0, bottom_z_m: -1e-3, column_m: dx };
 /// assert!(capillary_depth_m(&pts, |_| true, &probe).abs() < 1e-12);
 /// ```
-pub fn capillary_depth_m(positions_m: &[Point3<f64>], is_metal: impl Fn(usize) -> bool, probe: &DepthProbe) -> f64 {
+/// `positions_m` may be `[f64; 3]`, `nalgebra::Point3<f64>` or `Vector3<f64>`
+/// (the solver's particle positions are used as they are).
+pub fn capillary_depth_m<P: Copy + Into<[f64; 3]>>(positions_m: &[P], is_metal: impl Fn(usize) -> bool, probe: &DepthProbe) -> f64 {
     let n = (2.0 * probe.radius_m / probe.column_m).ceil().max(1.0) as usize;
     let x0 = probe.axis_xy_m[0] - 0.5 * n as f64 * probe.column_m;
     let y0 = probe.axis_xy_m[1] - 0.5 * n as f64 * probe.column_m;
     let mut top = vec![f64::NEG_INFINITY; n * n];
-    for (i, p) in positions_m.iter().enumerate() {
-        let (fx, fy) = ((p.x - x0) / probe.column_m, (p.y - y0) / probe.column_m);
+    for (i, &q) in positions_m.iter().enumerate() {
+        let [x, y, z] = q.into();
+        let (fx, fy) = ((x - x0) / probe.column_m, (y - y0) / probe.column_m);
         if fx < 0.0 || fy < 0.0 || fx >= n as f64 || fy >= n as f64 || !is_metal(i) {
             continue;
         }
         let c = fy as usize * n + fx as usize;
-        top[c] = top[c].max(p.z);
+        top[c] = top[c].max(z);
     }
     let mut depth: f64 = 0.0;
     for cy in 0..n {
@@ -72,6 +73,7 @@ pub fn capillary_depth_m(positions_m: &[Point3<f64>], is_metal: impl Fn(usize) -
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Point3;
 
     /// A block of lattice particles (spacing dx, top surface at z = 0) with a
     /// hole of `depth` and mouth radius `r0` around (0, 0) — a cone, or a

@@ -9,7 +9,6 @@
 use std::path::Path;
 use std::sync::{Arc, Mutex, PoisonError};
 
-use nalgebra::Point3;
 use serde::{Deserialize, Serialize};
 use sph_core::kernel::Kernel;
 use sph_core::solver::Solver;
@@ -207,11 +206,6 @@ impl WeldDriver {
         self.state = state;
     }
 
-    /// The state to checkpoint.
-    pub fn snapshot_state(&mut self) -> &WeldState {
-        &self.state
-    }
-
     /// Largest step that still lands on the next call.
     pub fn max_step_s(&self, time_s: f64) -> f64 {
         (self.state.next_call_s - time_s).max(0.0)
@@ -231,8 +225,7 @@ impl WeldDriver {
     /// Capillary depth now, in m.
     pub fn capillary_depth_m<K: Kernel>(&self, solver: &Solver<K>) -> f64 {
         let p = solver.particles();
-        let pts: Vec<Point3<f64>> = p.position.iter().map(|x| Point3::new(x.x, x.y, x.z)).collect();
-        capillary_depth_m(&pts, |i| !p.is_wall(i), &self.depth_probe(solver.time_s()))
+        capillary_depth_m(&p.position, |i| !p.is_wall(i), &self.depth_probe(solver.time_s()))
     }
 
     /// Before a step: runs the ray tracer if a call is due. Writes the mesh as

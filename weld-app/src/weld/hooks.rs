@@ -186,9 +186,7 @@ impl RunHooks {
             let (verts, tris) = w.last_outcome().map_or((&[][..], &[][..]), |o| (&o.vertices[..], &o.triangles[..]));
             let axis = w.sections.laser.axis_xy_m(t);
             // the slab through the beam axis, snapped onto the particle lattice rows
-            let dx = solver.particle_spacing_m();
             let y_row = pos.iter().map(|q| q.y).min_by(|a, b| (a - axis[1]).abs().total_cmp(&(b - axis[1]).abs())).unwrap_or(axis[1]);
-            let _ = dx;
             let title = format!("t = {:.3} ms, {}", t * 1e3, w.sections.raytracing.variant_label());
             let name = format!("cross_section_{:.3}ms.png", ts * 1e3);
             plot_cross_section(
