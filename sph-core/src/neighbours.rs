@@ -205,6 +205,13 @@ impl NeighbourSearch {
             lo = lo.inf(x);
             hi = hi.sup(x);
         }
+        // Cells of at least reach/sub, and the (2 sub + 1)^d block of cells around a
+        // particle's own: sub = 2 covers ±reach with (5/6)^d of the candidates of
+        // sub = 1 (42 % fewer in 3D); it needs 5 cells along every periodic axis (no
+        // cell visited twice), else sub = 1 (duplicates removed below).
+        let periodic_cells = |a: usize, cell: f64| ((domain.max_m[a] - domain.min_m[a]) / cell).floor() as usize;
+        let sub: usize = if (0..dim).all(|a| !domain.periodic[a] || periodic_cells(a, 0.5 * reach) >= 5) { 2 } else { 1 };
+        let cell = reach / sub as f64;
         for a in 0..3 {
             if a >= dim {
                 self.origin[a] = 0.0;
@@ -212,15 +219,15 @@ impl NeighbourSearch {
                 self.cell_size[a] = f64::INFINITY;
             } else if domain.periodic[a] {
                 let l = domain.max_m[a] - domain.min_m[a];
-                let nc = ((l / reach).floor() as usize).max(1);
+                let nc = periodic_cells(a, cell).max(1);
                 self.origin[a] = domain.min_m[a];
                 self.n_cells[a] = nc;
                 self.cell_size[a] = l / nc as f64;
             } else {
-                let nc = (((hi[a] - lo[a]) / reach).floor() as usize + 1).max(1);
+                let nc = (((hi[a] - lo[a]) / cell).floor() as usize + 1).max(1);
                 self.origin[a] = lo[a];
                 self.n_cells[a] = nc;
-                self.cell_size[a] = reach;
+                self.cell_size[a] = cell;
             }
         }
         let (origin, cs, nc) = (self.origin, self.cell_size, self.n_cells);
@@ -262,59 +269,107 @@ impl NeighbourSearch {
         let skin = self.skin_m;
         let (cell_start, sorted) = (&self.cell_start, &self.sorted);
         let periodic = domain.periodic;
+        // The pair test r² < r_ij² with r_ij = κ (h_i + h_j)/2 + skin, or a constant
+        // r_ij² when every particle has the same h (the same value, bit for bit).
+        let uniform_rij2 = match h {
+            None => Some(reach2),
+            Some((hs, kappa)) => {
+                let h0 = hs.first().copied().unwrap_or(0.0);
+                hs.iter().all(|&x| x == h0).then(|| {
+                    let rij = kappa * 0.5 * (h0 + h0) + skin;
+                    rij * rij
+                })
+            }
+        };
+        // With more than 2 (sub + 1) cells along every periodic axis, a candidate in
+        // an unwrapped cell is closer than (sub + 1) cells < L/2 along it, so its
+        // minimum image is the plain difference (bit for bit); only particles whose
+        // block of cells wraps need it.
+        let few_cells = (0..dim).any(|a| periodic[a] && nc[a] <= 2 * (sub + 1));
+        let reach_cells = sub as i64;
         self.lists.par_iter_mut().enumerate().for_each(|(i, list)| {
             list.clear();
             let xi = positions[i];
             let wall_i = flags.is_some_and(|f| f[i].has(ParticleFlags::WALL));
             let c = cell_coord(&xi);
-            let mut cells = [0usize; 27];
-            let mut n_found = 0;
-            let range = |a: usize| -> (i64, i64) { if nc[a] == 1 { (0, 0) } else { (-1, 1) } };
+            // The block of cells as runs of consecutive cells (first, last): one run
+            // per row of an unwrapped x-range, single cells where it wraps. Rows or
+            // cells repeat only with fewer than 2 sub + 1 cells along a periodic axis
+            // (then sub = 1): repeated runs are dropped.
+            let mut runs = [(0usize, 0usize); 125];
+            let mut n_runs = 0;
+            let mut wrapped = few_cells;
+            let dedupe = (0..dim).any(|a| periodic[a] && nc[a] < 2 * sub + 1);
+            // Cell index along axis a at offset d, whether it wrapped; None: outside.
+            let along = |a: usize, d: i64| -> Option<(usize, bool)> {
+                let (k, m) = (c[a] as i64 + d, nc[a] as i64);
+                if (0..m).contains(&k) {
+                    Some((k as usize, false))
+                } else if periodic[a] {
+                    Some((k.rem_euclid(m) as usize, true))
+                } else {
+                    None
+                }
+            };
+            let range = |a: usize| -> i64 { if nc[a] == 1 { 0 } else { reach_cells } };
             let (rx, ry, rz) = (range(0), range(1), range(2));
-            for dz in rz.0..=rz.1 {
-                for dy in ry.0..=ry.1 {
-                    for dx in rx.0..=rx.1 {
-                        let d = [dx, dy, dz];
-                        let mut cc = [0usize; 3];
-                        let mut ok = true;
-                        for a in 0..3 {
-                            let k = c[a] as i64 + d[a];
-                            let m = nc[a] as i64;
-                            if k < 0 || k >= m {
-                                if periodic[a] {
-                                    cc[a] = k.rem_euclid(m) as usize;
-                                } else {
-                                    ok = false;
-                                }
-                            } else {
-                                cc[a] = k as usize;
-                            }
-                        }
-                        if ok {
-                            let f = flat(cc);
-                            if !cells[..n_found].contains(&f) {
-                                cells[n_found] = f;
-                                n_found += 1;
+            let mut push = |run: (usize, usize)| {
+                if !(dedupe && runs[..n_runs].contains(&run)) {
+                    runs[n_runs] = run;
+                    n_runs += 1;
+                }
+            };
+            for dz in -rz..=rz {
+                let Some((cz, wz)) = along(2, dz) else { continue };
+                for dy in -ry..=ry {
+                    let Some((cy, wy)) = along(1, dy) else { continue };
+                    wrapped |= wz || wy;
+                    let row = (cz * nc[1] + cy) * nc[0];
+                    let (x0, x1) = (c[0] as i64 - rx, c[0] as i64 + rx);
+                    if x0 >= 0 && x1 < nc[0] as i64 {
+                        push((row + x0 as usize, row + x1 as usize));
+                    } else {
+                        for dx in -rx..=rx {
+                            if let Some((cx, wx)) = along(0, dx) {
+                                wrapped |= wx;
+                                push((row + cx, row + cx));
                             }
                         }
                     }
                 }
             }
-            for &cell in &cells[..n_found] {
-                for &j in &sorted[cell_start[cell] as usize..cell_start[cell + 1] as usize] {
-                    if j as usize == i || (wall_i && flags.is_some_and(|f| f[j as usize].has(ParticleFlags::WALL))) {
-                        continue;
-                    }
-                    let r2 = domain.min_image(xi - positions[j as usize]).norm_squared();
-                    let keep = match h {
-                        None => r2 < reach2,
-                        Some((hs, kappa)) => {
-                            let rij = kappa * 0.5 * (hs[i] + hs[j as usize]) + skin;
-                            r2 < rij * rij
+            for &(first, last) in &runs[..n_runs] {
+                let run = &sorted[cell_start[first] as usize..cell_start[last + 1] as usize];
+                let skip = |ju: usize| ju == i || (wall_i && flags.is_some_and(|f| f[ju].has(ParticleFlags::WALL)));
+                match (uniform_rij2, wrapped) {
+                    (Some(rij2), false) => {
+                        for &j in run {
+                            let ju = j as usize;
+                            if (xi - positions[ju]).norm_squared() < rij2 && !skip(ju) {
+                                list.push(j);
+                            }
                         }
-                    };
-                    if keep {
-                        list.push(j);
+                    }
+                    _ => {
+                        for &j in run {
+                            let ju = j as usize;
+                            if skip(ju) {
+                                continue;
+                            }
+                            let d = xi - positions[ju];
+                            let r2 = if wrapped { domain.min_image(d) } else { d }.norm_squared();
+                            let keep = match (uniform_rij2, h) {
+                                (Some(rij2), _) => r2 < rij2,
+                                (None, Some((hs, kappa))) => {
+                                    let rij = kappa * 0.5 * (hs[i] + hs[ju]) + skin;
+                                    r2 < rij * rij
+                                }
+                                (None, None) => r2 < reach2,
+                            };
+                            if keep {
+                                list.push(j);
+                            }
+                        }
                     }
                 }
             }
@@ -352,14 +407,26 @@ mod tests {
             s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
-        let x: Vec<Vector3<f64>> = (0..600).map(|_| Vector3::new(rnd(), rnd() * 0.5, rnd() * 0.3)).collect();
-        for periodic in [[false; 3], [true, false, true]] {
-            let domain = Domain { dim: Dimension::Three, min_m: Vector3::zeros(), max_m: Vector3::new(1.0, 0.5, 0.3), periodic };
-            let mut ns = NeighbourSearch::new(0.0);
-            ns.update(&domain, &x, 0.09);
-            let b = brute(&domain, &x, 0.09);
-            for i in 0..x.len() {
-                assert_eq!(ns.of(i), &b[i][..], "particle {i}, periodic {periodic:?}");
+        // z extent 0.2 (4 half-reach cells: reach-sized cells, duplicates removed),
+        // 0.3 (6 half-reach cells: every particle takes the minimum image) and 0.6
+        // (13: only those whose cells wrap do).
+        for lz in [0.2, 0.3, 0.6] {
+            let x: Vec<Vector3<f64>> = (0..600).map(|_| Vector3::new(rnd(), rnd() * 0.5, rnd() * lz)).collect();
+            for periodic in [[false; 3], [true, false, true]] {
+                let domain = Domain { dim: Dimension::Three, min_m: Vector3::zeros(), max_m: Vector3::new(1.0, 0.5, lz), periodic };
+                let mut ns = NeighbourSearch::new(0.0);
+                ns.update(&domain, &x, 0.09);
+                let b = brute(&domain, &x, 0.09);
+                for i in 0..x.len() {
+                    assert_eq!(ns.of(i), &b[i][..], "particle {i}, periodic {periodic:?}, lz {lz}");
+                }
+                // One smoothing length for all (the constant pair radius) with a skin.
+                let mut ns = NeighbourSearch::new(0.01);
+                ns.update_with_smoothing_lengths(&domain, &x, &vec![0.04; x.len()], 2.0);
+                let b = brute(&domain, &x, 2.0 * 0.5 * (0.04 + 0.04) + 0.01);
+                for i in 0..x.len() {
+                    assert_eq!(ns.of(i), &b[i][..], "uniform h: particle {i}, periodic {periodic:?}, lz {lz}");
+                }
             }
         }
     }
