@@ -49,9 +49,10 @@ fn melt_block(free_surface: bool) -> Solver<WendlandC2> {
 /// Fixed-work mode for instruction counts on a loaded machine (no criterion):
 /// `FREE_SURFACE_BENCH_STEPS=N FREE_SURFACE_BENCH_TERMS=0|1 [FREE_SURFACE_BENCH_WARMUP=W]`
 /// runs W (default 5) warm-up steps and then N steps in `measured_steps` of one
-/// variant on one thread and exits, e.g.
+/// variant on one thread (`FREE_SURFACE_BENCH_THREADS` to change) and exits, e.g.
 /// `valgrind --tool=callgrind '--toggle-collect=free_surface::measured_steps' target/release/deps/free_surface-HASH --bench`
-/// (Ir of `measured_steps` / N = instructions per step).
+/// (Ir of `measured_steps` / N = instructions per step). It prints a checksum of
+/// the final state, so that an optimisation can be checked to be bit-identical.
 fn fixed_steps() -> bool {
     let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<usize>().ok());
     let Some(steps) = env("FREE_SURFACE_BENCH_STEPS") else {
@@ -59,16 +60,40 @@ fn fixed_steps() -> bool {
     };
     let terms = env("FREE_SURFACE_BENCH_TERMS").is_none_or(|v| v == 1);
     let warmup = env("FREE_SURFACE_BENCH_WARMUP").unwrap_or(5);
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let threads = env("FREE_SURFACE_BENCH_THREADS").unwrap_or(1);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     let mut s = melt_block(terms);
-    pool.install(|| {
+    let (t_nb0, t0) = pool.install(|| {
         for _ in 0..warmup {
             s.step().unwrap();
         }
+        let start = (s.neighbour_search_time_s(), std::time::Instant::now());
         measured_steps(&mut s, steps);
+        start
     });
-    println!("free-surface terms {terms}: {steps} steps after {warmup} warm-up steps, {} particles", s.particles().len());
+    println!(
+        "{threads} thread(s): {:.4} s per measured step, of which neighbour search {:.4} s",
+        t0.elapsed().as_secs_f64() / steps as f64,
+        (s.neighbour_search_time_s() - t_nb0) / steps as f64
+    );
+    println!(
+        "free-surface terms {terms}: {steps} steps after {warmup} warm-up steps, {} particles, {} neighbour-list builds, state checksum {:016x}",
+        s.particles().len(),
+        s.neighbours().rebuild_count(),
+        state_checksum(&s)
+    );
     true
+}
+
+/// FNV-style hash of the bits of every position and velocity: equal before and
+/// after a change that must not alter the results (bit for bit).
+fn state_checksum(s: &Solver<WendlandC2>) -> u64 {
+    let p = s.particles();
+    p.position
+        .iter()
+        .chain(p.velocity.iter())
+        .flat_map(|v| v.iter().copied())
+        .fold(0xcbf2_9ce4_8422_2325u64, |h, x| (h ^ x.to_bits()).wrapping_mul(0x0000_0100_0000_01b3))
 }
 
 #[inline(never)]

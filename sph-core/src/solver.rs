@@ -199,6 +199,9 @@ struct Workspace {
     vol: Vec<f64>,
     /// Kernel-gradient factor F per neighbour-list entry (NaN: outside the support).
     pair_f: Vec<f64>,
+    /// The colour gradient ∇c_i = Σ_j V_j ∇_iW_ij per particle, filled by the pair
+    /// pass when an extension term reads it ([`Force::uses_colour_gradient`]).
+    colour: Vec<Vector3<f64>>,
     /// Elastic solid only: the stress term per particle in excess of the
     /// plain pressure term, (S/ρ² − p/ρ² I) C + p/ρ² I (C = M⁻ᵀ, or I).
     s_r2: Vec<Matrix3<f64>>,
@@ -232,6 +235,7 @@ impl Workspace {
         self.wall_rho.resize(n, 0.0);
         self.pr.resize(n, 0.0);
         self.vol.resize(n, 0.0);
+        self.colour.resize(n, Vector3::zeros());
     }
 
     fn resize_elastic(&mut self, n: usize) {
@@ -436,11 +440,15 @@ struct RatesPass<'a, K: Kernel> {
 }
 
 impl<K: Kernel> RatesPass<'_, K> {
-    /// Acceleration and dh/dt of particle i; stores F per list entry in `pf`.
+    /// Acceleration and dh/dt of particle i; stores F per list entry in `pf`
+    /// and, with `COLOUR`, the colour gradient Σ_j V_j F_ij r_ij over every
+    /// neighbour in the support in `c_out` (zero for walls; the same sum, in the
+    /// same order, as `InterfaceField`'s own pass).
     /// `h_of(k)` is particle k's smoothing length, `ka_of(h_i, j)` the kernel at
     /// the mean smoothing length of i and j.
     #[inline(always)]
-    fn particle<H: Fn(usize) -> f64, KA: Fn(f64, usize) -> KernelAt>(
+    #[allow(clippy::too_many_arguments)]
+    fn particle<const COLOUR: bool, H: Fn(usize) -> f64, KA: Fn(f64, usize) -> KernelAt>(
         &self,
         h_of: &H,
         ka_of: &KA,
@@ -448,10 +456,14 @@ impl<K: Kernel> RatesPass<'_, K> {
         pf: &mut [f64],
         a_out: &mut Vector3<f64>,
         dh_out: &mut f64,
+        c_out: &mut Vector3<f64>,
     ) {
         let RatesPass { kernel, cfg, p, nb, lambda, mu, ghost_v, ghost_t, pr, vol, fluid, heat, viscosity, eta_factor, g, .. } = *self;
         *a_out = Vector3::zeros();
         *dh_out = 0.0;
+        if COLOUR {
+            *c_out = Vector3::zeros();
+        }
         let fi = p.flags[i];
         if fi.has(ParticleFlags::WALL) {
             return;
@@ -475,6 +487,7 @@ impl<K: Kernel> RatesPass<'_, K> {
         let (mut grad_p, mut grad_c) = (Vector3::zeros(), Vector3::zeros());
         let mut a = Vector3::zeros();
         let mut dh_sum = 0.0;
+        let mut colour = Vector3::zeros();
         for (&j, f_out) in nb.of(i).iter().zip(pf.iter_mut()) {
             let j = j as usize;
             let ka = ka_of(hi, j);
@@ -483,6 +496,9 @@ impl<K: Kernel> RatesPass<'_, K> {
                 continue;
             };
             *f_out = fgrad;
+            if COLOUR {
+                colour += r * (fgrad * vol[j]);
+            }
             let wall_j = flags[j].has(ParticleFlags::WALL);
             let (m_j, rho_j) = (mass[j], density[j]);
             let eta2 = eta_factor * h * h;
@@ -529,30 +545,34 @@ impl<K: Kernel> RatesPass<'_, K> {
         if do_heat {
             *dh_out = dh_sum / rho_i;
         }
+        if COLOUR {
+            *c_out = colour;
+        }
     }
 }
 
 /// Leaf size of [`par_for_each_with_pairs`].
 const PAIR_LEAF: usize = 256;
 
-/// Calls `f(i, pairs_i, a_i, b_i)` for every particle i = base … base + a.len() − 1
+/// Calls `f(i, pairs_i, a_i, b_i, c_i)` for every particle i = base … base + a.len() − 1
 /// in parallel, where `pairs_i` is particle i's slice `offsets[i]..offsets[i + 1]`
 /// (relative to `offsets[base]`) of a per-pair buffer. Splits recursively with
 /// `rayon::join` (safe, allocation-free); each particle's work is independent,
 /// so the results do not depend on the thread count.
-fn par_for_each_with_pairs<A, B, F>(offsets: &[usize], base: usize, pairs: &mut [f64], a: &mut [A], b: &mut [B], f: &F)
+fn par_for_each_with_pairs<A, B, C, F>(offsets: &[usize], base: usize, pairs: &mut [f64], a: &mut [A], b: &mut [B], c: &mut [C], f: &F)
 where
     A: Send,
     B: Send,
-    F: Fn(usize, &mut [f64], &mut A, &mut B) + Sync,
+    C: Send,
+    F: Fn(usize, &mut [f64], &mut A, &mut B, &mut C) + Sync,
 {
     let n = a.len();
     if n <= PAIR_LEAF {
         let mut rest = pairs;
-        for (k, (ak, bk)) in a.iter_mut().zip(b.iter_mut()).enumerate() {
+        for (k, ((ak, bk), ck)) in a.iter_mut().zip(b.iter_mut()).zip(c.iter_mut()).enumerate() {
             let i = base + k;
             let (mine, tail) = rest.split_at_mut(offsets[i + 1] - offsets[i]);
-            f(i, mine, ak, bk);
+            f(i, mine, ak, bk, ck);
             rest = tail;
         }
         return;
@@ -561,7 +581,11 @@ where
     let (pa, pb) = pairs.split_at_mut(offsets[base + mid] - offsets[base]);
     let (aa, ab) = a.split_at_mut(mid);
     let (ba, bb) = b.split_at_mut(mid);
-    rayon::join(|| par_for_each_with_pairs(offsets, base, pa, aa, ba, f), || par_for_each_with_pairs(offsets, base + mid, pb, ab, bb, f));
+    let (ca, cb) = c.split_at_mut(mid);
+    rayon::join(
+        || par_for_each_with_pairs(offsets, base, pa, aa, ba, ca, f),
+        || par_for_each_with_pairs(offsets, base + mid, pb, ab, bb, cb, f),
+    );
 }
 
 /// ρ₀ x^(1/γ) for x = a − t, t = ρ₀ (g·r)/B, near a = (ρ_i/ρ₀)^γ, as needed per
@@ -919,7 +943,9 @@ impl<K: Kernel> Solver<K> {
         if self.config.heat {
             self.wall_temperatures();
         }
-        self.rates();
+        let colour_gradient = (self.config.fluid && self.forces.iter().any(|f| f.uses_colour_gradient()))
+            || (self.config.heat && self.heat_sources.iter().any(|s| s.uses_colour_gradient()));
+        self.rates(colour_gradient);
 
         // Extension terms.
         let mut heat_power_w = 0.0;
@@ -935,6 +961,7 @@ impl<K: Kernel> Solver<K> {
                 particle_spacing_m: self.dx_m,
                 // `rates` has just filled them for these positions and lists.
                 pair_gradient_factors: Some(&self.ws.pair_f),
+                colour_gradient: colour_gradient.then_some(&self.ws.colour[..]),
             };
             if self.config.fluid {
                 for f in self.forces.iter_mut() {
@@ -1089,12 +1116,12 @@ impl<K: Kernel> Solver<K> {
     /// each pair's kernel-gradient factor F (NaN outside the support) in
     /// `ws.pair_f`, which [`continuity`](Self::continuity) reuses: it runs at the
     /// same positions and smoothing lengths.
-    fn rates(&mut self) {
+    fn rates(&mut self, colour_gradient: bool) {
         let kernel = &self.kernel;
         let cfg = &self.config;
         let p = &self.particles;
         let nb = &self.neighbours;
-        let Workspace { acc, dh, lambda, mu, ghost_v, ghost_t, pair_f, pr, vol, s_r2, art, corr, pgrad_corr, .. } = &mut self.ws;
+        let Workspace { acc, dh, lambda, mu, ghost_v, ghost_t, pair_f, pr, vol, s_r2, art, corr, pgrad_corr, colour, .. } = &mut self.ws;
         let dim = cfg.domain.dim;
         // Per-particle factors of the pair sums (the same expressions as inside them).
         pr.par_iter_mut().zip(vol.par_iter_mut()).enumerate().for_each(|(j, (pr_j, v_j))| {
@@ -1192,19 +1219,37 @@ impl<K: Kernel> Solver<K> {
         };
         // One smoothing length for all particles (the usual case): the kernel's
         // h-dependent factors become loop constants (same values, bit for bit).
+        // (The colour gradient as a compile-time switch, each variant its own
+        // instantiation of the parallel loop: no cost in the pair loop when no term
+        // reads it.)
+        let offsets = nb.offsets();
         match uniform_smoothing_length(&p.smoothing_length) {
             Some(h0) => {
                 // 0.5 (h0 + h0) = h0 exactly: the per-pair mean is the same value.
                 let ka0 = KernelAt::new(kernel, h0, dim);
-                par_for_each_with_pairs(nb.offsets(), 0, pair_f, acc, dh, &|i, pf, a_out, dh_out| {
-                    pass.particle(&move |_| h0, &move |_, _| ka0, i, pf, a_out, dh_out)
-                })
+                let (h_of, ka_of) = (move |_| h0, move |_, _| ka0);
+                if colour_gradient {
+                    par_for_each_with_pairs(offsets, 0, pair_f, acc, dh, colour, &|i, pf, a_out, dh_out, c_out| {
+                        pass.particle::<true, _, _>(&h_of, &ka_of, i, pf, a_out, dh_out, c_out)
+                    })
+                } else {
+                    par_for_each_with_pairs(offsets, 0, pair_f, acc, dh, colour, &|i, pf, a_out, dh_out, c_out| {
+                        pass.particle::<false, _, _>(&h_of, &ka_of, i, pf, a_out, dh_out, c_out)
+                    })
+                }
             }
             None => {
                 let h = &p.smoothing_length;
-                par_for_each_with_pairs(nb.offsets(), 0, pair_f, acc, dh, &|i, pf, a_out, dh_out| {
-                    pass.particle(&|k| h[k], &|hi, j| KernelAt::new(kernel, 0.5 * (hi + h[j]), dim), i, pf, a_out, dh_out)
-                })
+                let (h_of, ka_of) = (|k| h[k], |hi, j| KernelAt::new(kernel, 0.5 * (hi + h[j]), dim));
+                if colour_gradient {
+                    par_for_each_with_pairs(offsets, 0, pair_f, acc, dh, colour, &|i, pf, a_out, dh_out, c_out| {
+                        pass.particle::<true, _, _>(&h_of, &ka_of, i, pf, a_out, dh_out, c_out)
+                    })
+                } else {
+                    par_for_each_with_pairs(offsets, 0, pair_f, acc, dh, colour, &|i, pf, a_out, dh_out, c_out| {
+                        pass.particle::<false, _, _>(&h_of, &ka_of, i, pf, a_out, dh_out, c_out)
+                    })
+                }
             }
         }
     }

@@ -35,6 +35,13 @@ pub struct StepContext<'a, K: Kernel> {
     /// are unspecified. `None`: not available (a context built outside the solver),
     /// terms evaluate the kernel themselves.
     pub pair_gradient_factors: Option<&'a [f64]>,
+    /// The colour gradient ∇c_i = Σ_j V_j ∇_iW_ij (V_j = m_j/ρ_j, over every
+    /// neighbour in the support, walls included, in list order; zero for wall
+    /// particles) per particle, at the current positions. The solver computes it
+    /// inside its own pair pass when an installed term asks for it
+    /// ([`Force::uses_colour_gradient`], [`HeatSource::uses_colour_gradient`]).
+    /// `None`: not available, terms compute it themselves.
+    pub colour_gradient: Option<&'a [Vector3<f64>]>,
 }
 
 impl<K: Kernel> StepContext<'_, K> {
@@ -60,6 +67,12 @@ pub trait Force<K: Kernel>: Send + Sync {
     fn max_time_step_s(&self, _ctx: &StepContext<'_, K>) -> Option<f64> {
         None
     }
+    /// Whether this term reads [`StepContext::colour_gradient`] (default false):
+    /// the solver then sums it in its own pair pass, for a few per cent of that
+    /// pass instead of a separate pass over every neighbour list.
+    fn uses_colour_gradient(&self) -> bool {
+        false
+    }
 }
 
 /// An additional heating term (laser, volumetric source, losses).
@@ -73,4 +86,8 @@ pub trait HeatSource<K: Kernel>: Send + Sync {
     fn name(&self) -> &str;
     /// Adds heating and returns the deposited power in W.
     fn accumulate(&mut self, ctx: &StepContext<'_, K>, dh_dt: &mut [f64]) -> f64;
+    /// As [`Force::uses_colour_gradient`] (default false).
+    fn uses_colour_gradient(&self) -> bool {
+        false
+    }
 }

@@ -80,8 +80,10 @@ fn shared_field_run_is_bit_identical_to_separate_fields() {
 /// A plug-in force that, inside the solver's step, computes the interface field
 /// (all parts) and the traction-free viscous acceleration twice — with the
 /// solver's per-pair kernel-gradient factors (`StepContext::pair_gradient_factors`)
-/// and with the kernel evaluated again (`None`) — and records the largest
-/// difference, relative to the largest magnitude of each array.
+/// and colour gradient (`StepContext::colour_gradient`, summed in the solver's
+/// pair pass), and with both `None` (the kernel evaluated again, ∇c summed by the
+/// field) — and records the largest difference, relative to the largest
+/// magnitude of each array.
 struct PairFactorCheck {
     worst: Arc<Mutex<(f64, usize)>>,
 }
@@ -90,9 +92,13 @@ impl<K: sph_core::kernel::Kernel> Force<K> for PairFactorCheck {
     fn name(&self) -> &str {
         "pair-factor-check"
     }
+    fn uses_colour_gradient(&self) -> bool {
+        true
+    }
     fn accumulate(&mut self, ctx: &StepContext<'_, K>, _acc: &mut [Vector3<f64>]) {
         assert!(ctx.pair_gradient_factors.is_some(), "the solver must pass its pair factors");
-        let plain = StepContext { pair_gradient_factors: None, ..*ctx };
+        assert!(ctx.colour_gradient.is_some(), "the solver must pass the colour gradient a force asked for");
+        let plain = StepContext { pair_gradient_factors: None, colour_gradient: None, ..*ctx };
         let needs = FieldNeeds { curvature: true, temperature_gradient: true };
         let (mut a, mut b) = (InterfaceField::default(), InterfaceField::default());
         a.compute_into(ctx, &InterfaceConfig::default(), needs);
@@ -127,11 +133,11 @@ impl<K: sph_core::kernel::Kernel> Force<K> for PairFactorCheck {
     }
 }
 
-/// The solver's per-pair factors give the same interface field and traction-free
-/// viscosity as evaluating the kernel again, bit for bit (the same F_ij and r_ij
-/// in the same order), with one smoothing length and with a varying one (the
-/// solver's hoisted kernel at the pair's mean h has the bits of
-/// `Kernel::gradient_factor`).
+/// The solver's per-pair factors and colour gradient give the same interface
+/// field and traction-free viscosity as evaluating the kernel again, bit for bit
+/// (the same F_ij and r_ij in the same order), with one smoothing length and with
+/// a varying one (the solver's hoisted kernel at the pair's mean h has the bits
+/// of `Kernel::gradient_factor`).
 #[test]
 fn solver_pair_factors_give_the_same_interface_field() {
     for varying_h in [false, true] {
@@ -152,5 +158,33 @@ fn solver_pair_factors_give_the_same_interface_field() {
         println!("varying h {varying_h}: largest relative difference {d:e}, band {band} particles");
         assert!(band > 20, "the band must be populated ({band} particles with δ > 0)");
         assert_eq!(d, 0.0, "varying h {varying_h}: the fields must be bit-identical");
+    }
+}
+
+/// Records whether the context carried the solver's colour gradient.
+struct ColourSeen(Arc<Mutex<Vec<bool>>>);
+
+impl<K: sph_core::kernel::Kernel> Force<K> for ColourSeen {
+    fn name(&self) -> &str {
+        "colour-seen"
+    }
+    fn accumulate(&mut self, ctx: &StepContext<'_, K>, _acc: &mut [Vector3<f64>]) {
+        self.0.lock().unwrap().push(ctx.colour_gradient.is_some());
+    }
+}
+
+/// The solver sums ∇c in its pair pass only when an installed term asks for it
+/// (`uses_colour_gradient`): without one the context carries `None`.
+#[test]
+fn colour_gradient_only_when_a_term_asks_for_it() {
+    for with_field in [false, true] {
+        let seen = Arc::new(Mutex::new(Vec::new()));
+        let mut s = pool();
+        if with_field {
+            FreeSurfaceConfig::all().install(&mut s);
+        }
+        s.add_force(Box::new(ColourSeen(seen.clone())));
+        s.step().unwrap();
+        assert_eq!(*seen.lock().unwrap(), vec![with_field]);
     }
 }

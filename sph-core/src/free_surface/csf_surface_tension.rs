@@ -74,6 +74,9 @@ impl<K: Kernel> Force<K> for CsfSurfaceTension {
     fn name(&self) -> &str {
         "csf-surface-tension"
     }
+    fn uses_colour_gradient(&self) -> bool {
+        true // the interface field's first pass
+    }
     fn accumulate(&mut self, ctx: &StepContext<'_, K>, acc: &mut [Vector3<f64>]) {
         self.field.compute_into(ctx, &self.interface, FieldNeeds { curvature: true, temperature_gradient: false });
         add_surface_tension(ctx, &self.field, acc);

@@ -129,6 +129,9 @@ impl<K: Kernel> HeatSource<K> for EvaporationHeatLoss {
     fn name(&self) -> &str {
         "evaporation"
     }
+    fn uses_colour_gradient(&self) -> bool {
+        true // the interface field's first pass
+    }
     fn accumulate(&mut self, ctx: &StepContext<'_, K>, dh_dt: &mut [f64]) -> f64 {
         let field = self.field.lock_for(ctx, &self.interface, FieldNeeds::default());
         let p = ctx.particles;

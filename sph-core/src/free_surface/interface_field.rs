@@ -461,8 +461,12 @@ impl InterfaceField {
     /// Computes the field for the state in `ctx` (parallel; no allocation once
     /// the arrays have reached the particle count).
     ///
-    /// Passes (see the module docs, "Surface band"): ∇c over every particle; the
-    /// Shepard mean of ∇c (bulk weight b and band weight w) over every particle;
+    /// Passes (see the module docs, "Surface band"): ∇c over every particle (taken
+    /// from [`StepContext::colour_gradient`] when the solver has summed it in its
+    /// own pair pass); the Shepard mean of ∇c (bulk weight b and band weight w) over
+    /// the particles whose bound can reach the band threshold, found by a scatter
+    /// from the few particles with a large |∇c| (the neighbour lists must be
+    /// symmetric, as [`NeighbourSearch`](crate::NeighbourSearch) builds them);
     /// then only over the band B₀ (w > 0) and the two rings of neighbours that its
     /// bulk-moment average needs: the full moments P_j (B₂ = B₁ + ring), the
     /// first-ring bulk sums (B₁ = B₀ + ring), the area density, curvature and ∇T (B₀).
@@ -477,7 +481,9 @@ impl InterfaceField {
         let moments = &self.moments;
         self.volume.par_iter_mut().enumerate().for_each(|(i, v)| *v = p.mass[i] / p.density[i]);
         let volume = &self.volume[..n];
-        // Pass 1 (every particle): the colour gradient and the normal.
+        // Pass 1 (every particle): the colour gradient (the solver's, when it has
+        // summed it in its own pair pass) and the normal.
+        let solver_colour = ctx.colour_gradient.filter(|c| c.len() == n);
         self.colour_gradient.par_iter_mut().zip(self.normal.par_iter_mut()).zip(self.colour_norm.par_iter_mut()).enumerate().for_each(
             |(i, ((g_out, n_out), gn_out))| {
                 *g_out = Vector3::zeros();
@@ -486,39 +492,64 @@ impl InterfaceField {
                 if p.flags[i].has(ParticleFlags::WALL) {
                     return;
                 }
-                let ka = KernelAt::new(ctx.kernel, p.smoothing_length[i], dim);
-                let mut g = Vector3::zeros();
-                for_each_pair(ctx, &ka, i, |j, r, f| {
-                    let v = volume[j];
-                    g += r * (f * v);
-                });
+                let g = match solver_colour {
+                    Some(c) => c[i],
+                    None => {
+                        let ka = KernelAt::new(ctx.kernel, p.smoothing_length[i], dim);
+                        let mut g = Vector3::zeros();
+                        for_each_pair(ctx, &ka, i, |j, r, f| {
+                            let v = volume[j];
+                            g += r * (f * v);
+                        });
+                        g
+                    }
+                };
                 let gn = g.norm();
                 *g_out = g;
                 *gn_out = gn;
                 *n_out = if gn * p.smoothing_length[i] > threshold { -g / gn } else { Vector3::zeros() };
             },
         );
-        // Pass 2 (every particle): the Shepard mean x_i = |⟨∇c⟩_i| h_i, from which the
-        // bulk weight b_i (x < BULK_GRADIENT) and the band weight w_i (x above the
-        // band threshold) follow. x_i ≤ h_i max_j |∇c_j| (a weighted mean), so where
-        // that bound is below the band threshold (the deep bulk) w_i = 0 without the
-        // kernel sum; b_i is computed there only for the band's rings (below).
+        // Pass 2: the Shepard mean x_i = |⟨∇c⟩_i| h_i, from which the bulk weight b_i
+        // (x < BULK_GRADIENT) and the band weight w_i (x above the band threshold)
+        // follow. x_i ≤ h_i max_j |∇c_j| (a weighted mean over j ∈ {i} ∪ N(i)), so
+        // where that bound is below the band threshold (the deep bulk) w_i = 0
+        // without the kernel sum; b_i is computed there only for the band's rings
+        // (below). The candidates (bound above the threshold) are found by a
+        // sequential scatter from the few particles j whose |∇c_j| can exceed it
+        // (h_max |∇c_j| above the threshold) onto {j} ∪ N(j): the neighbour lists
+        // are symmetric (NeighbourSearch's mean-h criterion), so this marks exactly
+        // the i with max_j |∇c_j| h_i above it, without a pass over every list.
         let (colour, colour_norm) = (&self.colour_gradient, &self.colour_norm);
         let band_lower = config.band_threshold;
+        let candidate = &mut self.level;
+        candidate.clear();
+        candidate.resize(n, u8::from(band_lower <= 0.0));
+        if band_lower > 0.0 {
+            let h_max = p.smoothing_length.iter().fold(0.0f64, |a, &b| a.max(b));
+            let exceeds = |g: f64, h: f64| g * h * (1.0 + 1e-9) > band_lower;
+            for (j, &gj) in colour_norm.iter().enumerate().take(n) {
+                // (Walls have |∇c| = 0 from pass 1, so they are never sources.)
+                if !exceeds(gj, h_max) {
+                    continue;
+                }
+                for i in std::iter::once(j).chain(ctx.neighbours.of(j).iter().map(|&k| k as usize)) {
+                    if exceeds(gj, p.smoothing_length[i]) {
+                        candidate[i] = 1;
+                    }
+                }
+            }
+        }
+        let candidate = &self.level;
         self.bulk.par_iter_mut().zip(self.band.par_iter_mut()).enumerate().for_each(|(i, (b_out, w_out))| {
             *b_out = 0.0;
             *w_out = 0.0;
             if p.flags[i].has(ParticleFlags::WALL) {
                 return;
             }
-            let hi = p.smoothing_length[i];
-            if band_lower > 0.0 {
-                // (Walls have |∇c| = 0 from pass 1, so they need no test here.)
-                let gmax = ctx.neighbours.of(i).iter().fold(colour_norm[i], |m, &j| m.max(colour_norm[j as usize]));
-                if gmax * hi * (1.0 + 1e-9) <= band_lower {
-                    *b_out = f64::NAN; // not needed unless a ring reaches it
-                    return;
-                }
+            if candidate[i] == 0 {
+                *b_out = f64::NAN; // not needed unless a ring reaches it
+                return;
             }
             let mean = shepard_mean_colour(ctx, colour, i);
             *b_out = bulk_weight(mean, p.mass[i] / p.density[i]);

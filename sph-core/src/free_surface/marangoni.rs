@@ -71,6 +71,9 @@ impl<K: Kernel> Force<K> for MarangoniForce {
     fn name(&self) -> &str {
         "marangoni"
     }
+    fn uses_colour_gradient(&self) -> bool {
+        true // the interface field's first pass
+    }
     fn accumulate(&mut self, ctx: &StepContext<'_, K>, acc: &mut [Vector3<f64>]) {
         self.field.compute_into(ctx, &self.interface, FieldNeeds { curvature: false, temperature_gradient: true });
         add_marangoni(ctx, &self.field, acc);

@@ -188,6 +188,9 @@ impl<K: Kernel> Force<K> for FreeSurfaceForces {
     fn name(&self) -> &str {
         "free-surface"
     }
+    fn uses_colour_gradient(&self) -> bool {
+        true // the interface field's first pass
+    }
     fn accumulate(&mut self, ctx: &StepContext<'_, K>, acc: &mut [Vector3<f64>]) {
         let c = &self.config;
         if !(c.surface_tension || c.marangoni || c.recoil_pressure) {

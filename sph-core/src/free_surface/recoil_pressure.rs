@@ -85,6 +85,9 @@ impl<K: Kernel> Force<K> for RecoilPressure {
     fn name(&self) -> &str {
         "recoil-pressure"
     }
+    fn uses_colour_gradient(&self) -> bool {
+        true // the interface field's first pass
+    }
     fn accumulate(&mut self, ctx: &StepContext<'_, K>, acc: &mut [Vector3<f64>]) {
         self.field.compute_into(ctx, &self.interface, FieldNeeds::default());
         add_recoil(ctx, &self.field, acc);

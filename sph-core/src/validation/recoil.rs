@@ -84,6 +84,7 @@ pub(crate) fn with_interface_field<K: Kernel, R>(
         time_s: s.time_s(),
         particle_spacing_m: s.particle_spacing_m(),
         pair_gradient_factors: None,
+        colour_gradient: None,
     };
     let mut field = InterfaceField::default();
     field.compute_into(&ctx, &InterfaceConfig::default(), needs);

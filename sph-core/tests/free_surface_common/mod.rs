@@ -33,6 +33,7 @@ pub fn context<'a, K: Kernel>(s: &'a Solver<K>, nb: &'a NeighbourSearch, domain:
         time_s: s.time_s(),
         particle_spacing_m: s.particle_spacing_m(),
         pair_gradient_factors: None,
+        colour_gradient: None,
     }
 }
 
@@ -69,7 +70,9 @@ pub struct Droplet {
 pub fn droplet(radius_m: f64, cells_per_radius: f64, liquid: Arc<dyn MaterialModel>, sound_speed_m_s: f64) -> Droplet {
     let dx = radius_m / cells_per_radius;
     let c = Vector3::repeat(2.0 * radius_m);
-    let (s, n) = sph_core::validation::lattice_drop(&WendlandC2, liquid, radius_m, dx, sound_speed_m_s, 1.3).unwrap();
+    // `DROP_HR` (diagnostic knob): h/Δx, default 1.3.
+    let hr = std::env::var("DROP_HR").ok().and_then(|s| s.parse().ok()).unwrap_or(1.3);
+    let (s, n) = sph_core::validation::lattice_drop(&WendlandC2, liquid, radius_m, dx, sound_speed_m_s, hr).unwrap();
     let effective_radius_m = (3.0 * n as f64 / (4.0 * std::f64::consts::PI)).cbrt() * dx;
     Droplet { solver: s, particles: n, centre_m: c, spacing_m: dx, effective_radius_m }
 }
