@@ -65,7 +65,11 @@ fn diagnose(case: &ThermocapillaryReturnFlow, s: &Solver<WendlandC2>, steps: u64
         let p = s.particles();
         let f = ma.field();
         let (mut fx, mut wg, mut w, mut ut, mut nt, mut area) = (0.0, 0.0, 0.0, 0.0, 0usize, 0.0);
-        let ymax = (0..p.len()).filter(|&i| !p.is_wall(i)).map(|i| p.position[i].y).fold(f64::MIN, f64::max);
+        // The top of the L/4 column (the surface is tilted along x).
+        let ymax = (0..p.len())
+            .filter(|&i| !p.is_wall(i) && (p.position[i].x - 0.25 * l).abs() < 0.5 * h_m)
+            .map(|i| p.position[i].y)
+            .fold(f64::MIN, f64::max);
         for i in 0..p.len() {
             let x = p.position[i].x;
             if p.is_wall(i) || (x - 0.25 * l).abs() >= 0.5 * h_m {
@@ -330,7 +334,7 @@ fn flux_diagnostics(case: &ThermocapillaryReturnFlow, s: &Solver<WendlandC2>) {
 /// Runs the layer with H = `cells` dx for `viscous_times` × H²/ν; returns
 /// (relative L2 error of the profile, top-layer velocity error). Knobs:
 /// `TC_C0` (c₀), `TC_G` (gravity), `TC_PCORR=1|2|3` (see [`PressureShapeCorrection`]), `TC_MORRIS_ONLY=1` (no traction-free viscosity term),
-/// `TC_NO_DELTA=1` / `TC_DELTA=δ` (density diffusion).
+/// `TC_NO_DELTA=1` / `TC_DELTA=δ` (density diffusion), `TC_HR` (h/Δx).
 fn thermocapillary(cells: usize, viscous_times: f64) -> (f64, f64) {
     let mut case =
         ThermocapillaryReturnFlow { cells_across_depth: cells, end_viscous_times: viscous_times, ..ThermocapillaryReturnFlow::fast() };
@@ -339,6 +343,9 @@ fn thermocapillary(cells: usize, viscous_times: f64) -> (f64, f64) {
     }
     if let Some(g) = std::env::var("TC_G").ok().and_then(|s| s.parse().ok()) {
         case.gravity_m_s2 = g;
+    }
+    if let Some(hr) = std::env::var("TC_HR").ok().and_then(|s| s.parse().ok()) {
+        case.smoothing_ratio = hr;
     }
     if std::env::var("TC_MORRIS_ONLY").is_ok() {
         case.traction_free_viscosity = false;
@@ -498,8 +505,28 @@ fn thermocapillary(cells: usize, viscous_times: f64) -> (f64, f64) {
 /// 1.9 H²/ν. A fix needs boundary rows whose spacing answers to their density under
 /// the corrected form (a geometric term, a surface density from the arrangement, or
 /// shifting that also acts normal to the surface); not found yet.
+///
+/// **Smoothing length and gravity (21 Dec 2026, lead, default symmetric solver,
+/// release; top-layer error / profile L2, profile averaged over the last H²/ν).**
+/// The decay weakens with a wider kernel, as the cause above predicts (the
+/// arrangement error Σ V_j ∇W_ij that multiplies p_i falls with h/Δx), but does not
+/// go away. g = 500 m/s², t = 3 H²/ν: h/Δx 1.3: H = 10 Δx 11.2 % / 13.5 %, 20 Δx
+/// 5.8 % / 10.1 %; h/Δx 1.6, H = 20: 4.2 % / 11.4 % (a net return-flow excess);
+/// h/Δx 2.0: H = 10, 12, 14, 16, 20 Δx: 7.1/6.9, 5.6/5.5, 4.4/4.5, 3.5/3.7,
+/// 2.3/2.7 % (converging, passes from H = 14 Δx) — but at t = 5 H²/ν (average over
+/// [4, 5]) H = 16: 6.1 % / 7.5 %, H = 20: 4.6 % / 6.0 %, h/Δx 2.5, H = 20: 8.4 % /
+/// 8.5 %: top layer u/(τH/4μ) at H = 20, h/Δx 2 0.877 (t = 1.8), 0.852 (3.0), 0.828
+/// (4.9), and the column's Marangoni force falls to 0.975 τH (Σ V δ / H 0.975: the
+/// band's area normalisation is less exact at h = 2Δx). g = 250 m/s² (tilt 10 % of
+/// H), h/Δx 2, H = 20: t = 5: 1.1 % / 2.5 % (passes; H = 16: 2.1 % / 3.1 %), but the
+/// top layer still falls, 0.866 (t = 2.7), 0.855 (4.5), 0.843 (5.8), 0.832 (7.6), and
+/// at t = 8 (average over [7, 8]) the profile fails, 3.6 % / 5.04 %. So no setting found is
+/// steady within the tolerance; the benchmark keeps h/Δx = 1.3 (the welds' value) and
+/// fails. Capillarity instead of gravity (g = 0, CSF on, σ = 1 N/m: tilt 3 % of H)
+/// blows up at t ≈ 1–2 H²/ν (H = 10 and 20 Δx; local experiment). The drop
+/// oscillation is worse at h/Δx 2 (R = 8 Δx: period +26 %, damping +105 %).
 /// `cargo test -p sph-core --test free_surface_thermocapillary -- --ignored --nocapture`
-/// (diagnostics: `TC_PGRAD=1 TC_FLUX=1 TC_SUMRHO=1 TC_T=5`)
+/// (diagnostics: `TC_PGRAD=1 TC_FLUX=1 TC_SUMRHO=1 TC_T=5`; full size also `TC_CELLS`)
 #[test]
 #[ignore]
 fn thermocapillary_return_flow_fast() {
@@ -524,7 +551,9 @@ fn thermocapillary_return_flow_fast() {
 #[test]
 #[ignore]
 fn thermocapillary_return_flow_full_size() {
-    let (l2, us) = thermocapillary(20, 3.0);
+    let vt = std::env::var("TC_T").ok().and_then(|s| s.parse().ok()).unwrap_or(3.0);
+    let cells = std::env::var("TC_CELLS").ok().and_then(|s| s.parse().ok()).unwrap_or(20);
+    let (l2, us) = thermocapillary(cells, vt);
     assert!(l2 < 0.05 && us < 0.05, "profile L2 {l2}, surface velocity error {us} (tolerance 5 %)");
 }
 
