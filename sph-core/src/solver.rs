@@ -551,6 +551,41 @@ impl<K: Kernel> RatesPass<'_, K> {
     }
 }
 
+/// The per-particle outputs of the rates pass and the per-pair factor buffer.
+struct PassOutputs<'a> {
+    offsets: &'a [usize],
+    pair_f: &'a mut [f64],
+    acc: &'a mut [Vector3<f64>],
+    dh: &'a mut [f64],
+    colour: &'a mut [Vector3<f64>],
+}
+
+impl<K: Kernel> RatesPass<'_, K> {
+    /// Runs [`particle`](Self::particle) over every particle in parallel, with the
+    /// colour gradient as a compile-time switch (each variant its own
+    /// instantiation of the loop: no cost in the pair loop when no term reads it).
+    fn run<H: Fn(usize) -> f64 + Sync, KA: Fn(f64, usize) -> KernelAt + Sync>(
+        &self,
+        colour_gradient: bool,
+        h_of: &H,
+        ka_of: &KA,
+        out: PassOutputs<'_>,
+    ) where
+        K: Sync,
+    {
+        let PassOutputs { offsets, pair_f, acc, dh, colour } = out;
+        if colour_gradient {
+            par_for_each_with_pairs(offsets, 0, pair_f, acc, dh, colour, &|i, pf, a_out, dh_out, c_out| {
+                self.particle::<true, _, _>(h_of, ka_of, i, pf, a_out, dh_out, c_out)
+            })
+        } else {
+            par_for_each_with_pairs(offsets, 0, pair_f, acc, dh, colour, &|i, pf, a_out, dh_out, c_out| {
+                self.particle::<false, _, _>(h_of, ka_of, i, pf, a_out, dh_out, c_out)
+            })
+        }
+    }
+}
+
 /// Leaf size of [`par_for_each_with_pairs`].
 const PAIR_LEAF: usize = 256;
 
@@ -1219,37 +1254,16 @@ impl<K: Kernel> Solver<K> {
         };
         // One smoothing length for all particles (the usual case): the kernel's
         // h-dependent factors become loop constants (same values, bit for bit).
-        // (The colour gradient as a compile-time switch, each variant its own
-        // instantiation of the parallel loop: no cost in the pair loop when no term
-        // reads it.)
-        let offsets = nb.offsets();
+        let out = PassOutputs { offsets: nb.offsets(), pair_f, acc, dh, colour };
         match uniform_smoothing_length(&p.smoothing_length) {
             Some(h0) => {
                 // 0.5 (h0 + h0) = h0 exactly: the per-pair mean is the same value.
                 let ka0 = KernelAt::new(kernel, h0, dim);
-                let (h_of, ka_of) = (move |_| h0, move |_, _| ka0);
-                if colour_gradient {
-                    par_for_each_with_pairs(offsets, 0, pair_f, acc, dh, colour, &|i, pf, a_out, dh_out, c_out| {
-                        pass.particle::<true, _, _>(&h_of, &ka_of, i, pf, a_out, dh_out, c_out)
-                    })
-                } else {
-                    par_for_each_with_pairs(offsets, 0, pair_f, acc, dh, colour, &|i, pf, a_out, dh_out, c_out| {
-                        pass.particle::<false, _, _>(&h_of, &ka_of, i, pf, a_out, dh_out, c_out)
-                    })
-                }
+                pass.run(colour_gradient, &move |_| h0, &move |_, _| ka0, out);
             }
             None => {
                 let h = &p.smoothing_length;
-                let (h_of, ka_of) = (|k| h[k], |hi, j| KernelAt::new(kernel, 0.5 * (hi + h[j]), dim));
-                if colour_gradient {
-                    par_for_each_with_pairs(offsets, 0, pair_f, acc, dh, colour, &|i, pf, a_out, dh_out, c_out| {
-                        pass.particle::<true, _, _>(&h_of, &ka_of, i, pf, a_out, dh_out, c_out)
-                    })
-                } else {
-                    par_for_each_with_pairs(offsets, 0, pair_f, acc, dh, colour, &|i, pf, a_out, dh_out, c_out| {
-                        pass.particle::<false, _, _>(&h_of, &ka_of, i, pf, a_out, dh_out, c_out)
-                    })
-                }
+                pass.run(colour_gradient, &|k| h[k], &|hi, j| KernelAt::new(kernel, 0.5 * (hi + h[j]), dim), out);
             }
         }
     }
