@@ -129,20 +129,33 @@ const BAND_UPPER_OVER_LOWER: f64 = 5.0 / 3.0;
 /// Shepard mean of ∇c over particle i's non-wall neighbourhood (own term included),
 /// times h_i: separates the truncated second layer from the bulk far more robustly
 /// than |∇c_i| itself (its particle-scale noise on a disordered lattice averages out).
-fn shepard_mean_colour<K: Kernel>(ctx: &StepContext<'_, K>, colour: &[Vector3<f64>], i: usize) -> f64 {
+/// `volume`: V_j = m_j/ρ_j per particle (precomputed: the division per pair was the
+/// hottest instruction of this loop in the welds).
+fn shepard_mean_colour<K: Kernel>(ctx: &StepContext<'_, K>, colour: &[Vector3<f64>], volume: &[f64], i: usize) -> f64 {
     let p = ctx.particles;
     let dim = ctx.dim();
     let hi = p.smoothing_length[i];
     let ka = KernelAt::new(ctx.kernel, hi, dim);
-    let w0 = w_pair(&ka, ctx.kernel, 0.0, hi, dim) * p.mass[i] / p.density[i];
+    let w0 = w_pair(&ka, ctx.kernel, 0.0, hi, dim) * volume[i];
     let (mut num, mut den) = (colour[i] * w0, w0);
-    for &j in ctx.neighbours.of(i) {
+    let nb = ctx.neighbours;
+    let xi = p.position[i];
+    // With the solver's pair factors: list entries outside the kernel support
+    // (NaN factor at r > 0, where W = 0) are skipped, and the minimum image is
+    // taken only near a periodic face (as in `for_each_pair`): the same sums.
+    let factors = ctx.pair_gradient_factors.map(|f| &f[nb.offset(i)..nb.offset(i + 1)]);
+    let wrap = factors.is_none() || ctx.domain.near_periodic_face(&xi, nb.wrap_margin_m());
+    for (k, &j) in nb.of(i).iter().enumerate() {
         let j = j as usize;
         if p.flags[j].has(ParticleFlags::WALL) {
             continue;
         }
-        let r = ctx.domain.min_image(p.position[i] - p.position[j]).norm();
-        let w = w_pair(&ka, ctx.kernel, r, 0.5 * (hi + p.smoothing_length[j]), dim) * p.mass[j] / p.density[j];
+        let d = xi - p.position[j];
+        let r2 = if wrap { ctx.domain.min_image(d) } else { d }.norm_squared();
+        if factors.is_some_and(|f| f[k].is_nan()) && r2 > 0.0 {
+            continue;
+        }
+        let w = w_pair(&ka, ctx.kernel, r2.sqrt(), 0.5 * (hi + p.smoothing_length[j]), dim) * volume[j];
         num += colour[j] * w;
         den += w;
     }
@@ -551,7 +564,7 @@ impl InterfaceField {
                 *b_out = f64::NAN; // not needed unless a ring reaches it
                 return;
             }
-            let mean = shepard_mean_colour(ctx, colour, i);
+            let mean = shepard_mean_colour(ctx, colour, volume, i);
             *b_out = bulk_weight(mean, p.mass[i] / p.density[i]);
             *w_out = band_weight(mean, band_lower);
         });
@@ -581,7 +594,8 @@ impl InterfaceField {
         // The bulk weight of the rings' particles that pass 2 skipped.
         self.bulk.par_iter_mut().enumerate().for_each(|(i, b_out)| {
             if b_out.is_nan() {
-                *b_out = if level[i] >= 1 { bulk_weight(shepard_mean_colour(ctx, colour, i), p.mass[i] / p.density[i]) } else { 0.0 };
+                *b_out =
+                    if level[i] >= 1 { bulk_weight(shepard_mean_colour(ctx, colour, volume, i), p.mass[i] / p.density[i]) } else { 0.0 };
             }
         });
         // Full moment P_j of the particles that the band's two-ring average reaches (B₂).
