@@ -16,7 +16,7 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use crate::domain::Domain;
-use crate::particles::{ParticleFlags, Particles};
+use crate::particles::{ParticleFlags, Particles, uniform_smoothing_length};
 
 /// Neighbour lists over a particle set (see the module docs).
 #[derive(Clone, Debug, Default)]
@@ -271,21 +271,24 @@ impl NeighbourSearch {
         let periodic = domain.periodic;
         // The pair test r² < r_ij² with r_ij = κ (h_i + h_j)/2 + skin, or a constant
         // r_ij² when every particle has the same h (the same value, bit for bit).
-        let uniform_rij2 = match h {
-            None => Some(reach2),
-            Some((hs, kappa)) => {
-                let h0 = hs.first().copied().unwrap_or(0.0);
-                hs.iter().all(|&x| x == h0).then(|| {
+        let radius = match h {
+            None => PairRadius::Constant(reach2),
+            Some((hs, kappa)) => match uniform_smoothing_length(hs) {
+                Some(h0) => {
                     let rij = kappa * 0.5 * (h0 + h0) + skin;
-                    rij * rij
-                })
-            }
+                    PairRadius::Constant(rij * rij)
+                }
+                None => PairRadius::MeanH(hs, kappa),
+            },
         };
         // With more than 2 (sub + 1) cells along every periodic axis, a candidate in
         // an unwrapped cell is closer than (sub + 1) cells < L/2 along it, so its
         // minimum image is the plain difference (bit for bit); only particles whose
         // block of cells wraps need it.
         let few_cells = (0..dim).any(|a| periodic[a] && nc[a] <= 2 * (sub + 1));
+        // Rows or cells repeat only with fewer than 2 sub + 1 cells along a periodic
+        // axis (then sub = 1): repeated runs are dropped.
+        let dedupe = (0..dim).any(|a| periodic[a] && nc[a] < 2 * sub + 1);
         let reach_cells = sub as i64;
         self.lists.par_iter_mut().enumerate().for_each(|(i, list)| {
             list.clear();
@@ -293,13 +296,10 @@ impl NeighbourSearch {
             let wall_i = flags.is_some_and(|f| f[i].has(ParticleFlags::WALL));
             let c = cell_coord(&xi);
             // The block of cells as runs of consecutive cells (first, last): one run
-            // per row of an unwrapped x-range, single cells where it wraps. Rows or
-            // cells repeat only with fewer than 2 sub + 1 cells along a periodic axis
-            // (then sub = 1): repeated runs are dropped.
+            // per row of an unwrapped x-range, single cells where it wraps.
             let mut runs = [(0usize, 0usize); 125];
             let mut n_runs = 0;
             let mut wrapped = few_cells;
-            let dedupe = (0..dim).any(|a| periodic[a] && nc[a] < 2 * sub + 1);
             // Cell index along axis a at offset d, whether it wrapped; None: outside.
             let along = |a: usize, d: i64| -> Option<(usize, bool)> {
                 let (k, m) = (c[a] as i64 + d, nc[a] as i64);
@@ -341,8 +341,8 @@ impl NeighbourSearch {
             for &(first, last) in &runs[..n_runs] {
                 let run = &sorted[cell_start[first] as usize..cell_start[last + 1] as usize];
                 let skip = |ju: usize| ju == i || (wall_i && flags.is_some_and(|f| f[ju].has(ParticleFlags::WALL)));
-                match (uniform_rij2, wrapped) {
-                    (Some(rij2), false) => {
+                match (radius, wrapped) {
+                    (PairRadius::Constant(rij2), false) => {
                         for &j in run {
                             let ju = j as usize;
                             if (xi - positions[ju]).norm_squared() < rij2 && !skip(ju) {
@@ -358,13 +358,12 @@ impl NeighbourSearch {
                             }
                             let d = xi - positions[ju];
                             let r2 = if wrapped { domain.min_image(d) } else { d }.norm_squared();
-                            let keep = match (uniform_rij2, h) {
-                                (Some(rij2), _) => r2 < rij2,
-                                (None, Some((hs, kappa))) => {
+                            let keep = match radius {
+                                PairRadius::Constant(rij2) => r2 < rij2,
+                                PairRadius::MeanH(hs, kappa) => {
                                     let rij = kappa * 0.5 * (hs[i] + hs[ju]) + skin;
                                     r2 < rij * rij
                                 }
-                                (None, None) => r2 < reach2,
                             };
                             if keep {
                                 list.push(j);
@@ -385,6 +384,14 @@ impl NeighbourSearch {
             self.flat.extend_from_slice(l);
         }
     }
+}
+
+/// The pair radius of a list build: one r_ij² for every pair, or the mean-h
+/// radius κ (h_i + h_j)/2 + skin per pair (smoothing lengths, κ).
+#[derive(Clone, Copy)]
+enum PairRadius<'a> {
+    Constant(f64),
+    MeanH(&'a [f64], f64),
 }
 
 #[cfg(test)]

@@ -132,6 +132,13 @@ pub struct Particles {
     next_id: u64,
 }
 
+/// The smoothing length shared by all particles, if they share one (`None` for
+/// none or several).
+pub(crate) fn uniform_smoothing_length(h: &[f64]) -> Option<f64> {
+    let h0 = *h.first()?;
+    h.iter().all(|&x| x == h0).then_some(h0)
+}
+
 impl Particles {
     /// Number of particles.
     pub fn len(&self) -> usize {

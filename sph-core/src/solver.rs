@@ -14,7 +14,7 @@ use crate::gray2001_elastic_solid::{ElasticModuli, artificial_stress, deviatoric
 use crate::kernel::{Kernel, KernelAt};
 use crate::lind2012_particle_shifting::{ParticleShifting, ShiftInputs, ShiftWorkspace, shift_particles};
 use crate::neighbours::NeighbourSearch;
-use crate::particles::{ParticleFlags, ParticleInit, Particles, Phase};
+use crate::particles::{ParticleFlags, ParticleInit, Particles, Phase, uniform_smoothing_length};
 use crate::source::{Force, HeatSource, StepContext};
 use crate::symmetric_tensor::SymmetricTensor3;
 use crate::tait_eos::TaitEos;
@@ -406,12 +406,6 @@ fn wall_sums<K: Kernel, KA: Fn(usize) -> KernelAt>(
         sv += p.velocity[f] * wk;
     }
     (sw, sp, sr, sv)
-}
-
-/// The smoothing length shared by all particles, if they share one.
-fn uniform_smoothing_length(h: &[f64]) -> Option<f64> {
-    let h0 = *h.first()?;
-    h.iter().all(|&x| x == h0).then_some(h0)
 }
 
 /// The inputs of [`Solver::rates`] for one particle's pair sums.

@@ -535,6 +535,7 @@ impl InterfaceField {
         // the i with max_j |∇c_j| h_i above it, without a pass over every list.
         let (colour, colour_norm) = (&self.colour_gradient, &self.colour_norm);
         let band_lower = config.band_threshold;
+        // (The level array serves as the candidate marks; it is reset below.)
         let candidate = &mut self.level;
         candidate.clear();
         candidate.resize(n, u8::from(band_lower <= 0.0));
@@ -565,7 +566,7 @@ impl InterfaceField {
                 return;
             }
             let mean = shepard_mean_colour(ctx, colour, volume, i);
-            *b_out = bulk_weight(mean, p.mass[i] / p.density[i]);
+            *b_out = bulk_weight(mean, volume[i]);
             *w_out = band_weight(mean, band_lower);
         });
         // The band B₀ (w > 0, level 3) and the rings its bulk-moment average reads:
@@ -594,8 +595,7 @@ impl InterfaceField {
         // The bulk weight of the rings' particles that pass 2 skipped.
         self.bulk.par_iter_mut().enumerate().for_each(|(i, b_out)| {
             if b_out.is_nan() {
-                *b_out =
-                    if level[i] >= 1 { bulk_weight(shepard_mean_colour(ctx, colour, volume, i), p.mass[i] / p.density[i]) } else { 0.0 };
+                *b_out = if level[i] >= 1 { bulk_weight(shepard_mean_colour(ctx, colour, volume, i), volume[i]) } else { 0.0 };
             }
         });
         // Full moment P_j of the particles that the band's two-ring average reaches (B₂).
