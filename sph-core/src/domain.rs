@@ -74,6 +74,41 @@ impl Domain {
         (0..3).any(|a| self.periodic[a] && (x[a] - self.min_m[a] <= margin_m || self.max_m[a] - x[a] <= margin_m))
     }
 
+    /// The minimum image for the separations `x − x_j` of a particle at `x` from its
+    /// listed neighbours, restricted to the periodic axes near whose faces `x` lies
+    /// (within `margin_m`); `None` where there is none, i.e. where
+    /// [`near_periodic_face`](Self::near_periodic_face) is false and the plain
+    /// difference is already the minimum image. Along an axis farther than
+    /// `margin_m` from both faces, every neighbour closer than `margin_m` is reached
+    /// without wrapping, so [`NearImage::apply`] gives [`min_image`](Self::min_image)'s
+    /// result bit for bit, with the box lengths computed once instead of per pair.
+    ///
+    /// ```
+    /// use sph_core::Domain;
+    /// use sph_core::kernel::Dimension;
+    /// use sph_core::nalgebra::Vector3;
+    /// let mut d = Domain::new(Dimension::Three, Vector3::zeros(), Vector3::repeat(1.0));
+    /// assert!(d.near_image(&Vector3::repeat(0.05), 0.1).is_none());
+    /// d.periodic = [true, true, false];
+    /// let x = Vector3::new(0.05, 0.5, 0.5);
+    /// let w = d.near_image(&x, 0.1).unwrap();
+    /// let xj = Vector3::new(0.97, 0.48, 0.5);
+    /// assert_eq!(w.apply(x - xj), d.min_image(x - xj));
+    /// assert!((w.apply(x - xj).x - 0.08).abs() < 1e-12);
+    /// ```
+    #[inline]
+    pub fn near_image(&self, x: &Vector3<f64>, margin_m: f64) -> Option<NearImage> {
+        let mut near = [false; 3];
+        for (a, n) in near.iter_mut().enumerate() {
+            *n = self.periodic[a] && (x[a] - self.min_m[a] <= margin_m || self.max_m[a] - x[a] <= margin_m);
+        }
+        if !near.iter().any(|&n| n) {
+            return None;
+        }
+        let length_m = [0, 1, 2].map(|a| self.max_m[a] - self.min_m[a]);
+        Some(NearImage { length_m, half_m: length_m.map(|l| 0.5 * l), near })
+    }
+
     /// Wraps a position into the box along periodic axes.
     #[inline]
     pub fn wrap(&self, mut x: Vector3<f64>) -> Vector3<f64> {
@@ -95,5 +130,75 @@ impl Domain {
     #[inline]
     pub fn contains(&self, x: &Vector3<f64>) -> bool {
         (0..self.dim.as_usize()).all(|a| self.periodic[a] || (x[a] >= self.min_m[a] && x[a] <= self.max_m[a]))
+    }
+}
+
+/// [`Domain::min_image`] for the separations of one particle near a periodic face
+/// from its listed neighbours, along the axes near whose faces it lies (built by
+/// [`Domain::near_image`]; the same comparisons and sums, so the same bits).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NearImage {
+    length_m: [f64; 3],
+    half_m: [f64; 3],
+    near: [bool; 3],
+}
+
+impl NearImage {
+    /// The minimum image of `d = x − x_j`.
+    #[inline(always)]
+    pub fn apply(&self, mut d: Vector3<f64>) -> Vector3<f64> {
+        for a in 0..3 {
+            if self.near[a] {
+                if d[a] > self.half_m[a] {
+                    d[a] -= self.length_m[a];
+                } else if d[a] < -self.half_m[a] {
+                    d[a] += self.length_m[a];
+                }
+            }
+        }
+        d
+    }
+}
+
+/// How a pair loop turns `d = x_i − x_j` into the separation: the plain
+/// difference ([`PlainDifference`], for particles away from periodic faces) or a
+/// [`NearImage`]. Pair loops are instantiated for both, so the common case pays
+/// nothing per pair.
+pub(crate) trait Separation: Copy {
+    /// The separation for `d`.
+    fn apply(&self, d: Vector3<f64>) -> Vector3<f64>;
+}
+
+/// The plain difference (no periodic face within reach).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PlainDifference;
+
+impl Separation for PlainDifference {
+    #[inline(always)]
+    fn apply(&self, d: Vector3<f64>) -> Vector3<f64> {
+        d
+    }
+}
+
+impl Separation for NearImage {
+    #[inline(always)]
+    fn apply(&self, d: Vector3<f64>) -> Vector3<f64> {
+        NearImage::apply(self, d)
+    }
+}
+
+impl Separation for Option<NearImage> {
+    #[inline(always)]
+    fn apply(&self, d: Vector3<f64>) -> Vector3<f64> {
+        apply_image(*self, d)
+    }
+}
+
+/// Applies an optional [`NearImage`]: the plain difference where there is none.
+#[inline(always)]
+pub(crate) fn apply_image(image: Option<NearImage>, d: Vector3<f64>) -> Vector3<f64> {
+    match image {
+        Some(w) => w.apply(d),
+        None => d,
     }
 }

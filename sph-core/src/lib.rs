@@ -82,7 +82,7 @@ pub mod tait_eos;
 pub mod validation;
 
 pub use config::{DensityDiffusion, PressureGradient, SolverConfig, TimeStepConfig};
-pub use domain::Domain;
+pub use domain::{Domain, NearImage};
 pub use kernel::Kernel;
 pub use neighbours::NeighbourSearch;
 pub use particles::{ParticleFlags, ParticleInit, Particles, Phase};

@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::config::{DensityDiffusion, PressureGradient, SolverConfig};
-use crate::domain::Domain;
+use crate::domain::{NearImage, PlainDifference, Separation, apply_image};
 use crate::geometry::{Shape, ShapeOp, lattice_points};
 use crate::gray2001_elastic_solid::{ElasticModuli, artificial_stress, deviatoric_stress_rate};
 use crate::kernel::{Kernel, KernelAt};
@@ -197,6 +197,8 @@ struct Workspace {
     pr: Vec<f64>,
     /// m/ρ per particle.
     vol: Vec<f64>,
+    /// ρ/ρ₀(T) per particle (density diffusion).
+    rho_ratio: Vec<f64>,
     /// Kernel-gradient factor F per neighbour-list entry (NaN: outside the support).
     pair_f: Vec<f64>,
     /// The colour gradient ∇c_i = Σ_j V_j ∇_iW_ij per particle, filled by the pair
@@ -235,6 +237,7 @@ impl Workspace {
         self.wall_rho.resize(n, 0.0);
         self.pr.resize(n, 0.0);
         self.vol.resize(n, 0.0);
+        self.rho_ratio.resize(n, 0.0);
         self.colour.resize(n, Vector3::zeros());
     }
 
@@ -284,7 +287,7 @@ fn gradient_correction<K: Kernel, KA: Fn(usize) -> KernelAt>(
     nb: &NeighbourSearch,
     vol: &[f64],
     i: usize,
-    wrap: bool,
+    wrap: Option<NearImage>,
     ka_of: &KA,
 ) -> Option<(Matrix3<f64>, f64)> {
     let xi = p.position[i];
@@ -292,7 +295,7 @@ fn gradient_correction<K: Kernel, KA: Fn(usize) -> KernelAt>(
     for &j in nb.of(i) {
         let j = j as usize;
         let ka = ka_of(j);
-        if let Some((r, _, fgrad, _)) = pair(kernel, cfg, &xi, &p.position[j], &ka, wrap) {
+        if let Some((r, _, fgrad, _)) = pair(kernel, &xi, &p.position[j], &ka, wrap) {
             m -= r * (r * (fgrad * vol[j])).transpose();
         }
     }
@@ -347,11 +350,10 @@ pub struct Solver<K: Kernel> {
 #[inline(always)]
 fn wall_temperature_sums<K: Kernel, KA: Fn(usize) -> KernelAt>(
     kernel: &K,
-    domain: &Domain,
     p: &Particles,
     nb: &NeighbourSearch,
     w: usize,
-    wrap: bool,
+    wrap: Option<NearImage>,
     ka_of: &KA,
 ) -> (f64, f64) {
     let (mut sw, mut st) = (0.0, 0.0);
@@ -361,7 +363,7 @@ fn wall_temperature_sums<K: Kernel, KA: Fn(usize) -> KernelAt>(
             continue;
         }
         let d = p.position[w] - p.position[f];
-        let r = if wrap { domain.min_image(d) } else { d };
+        let r = apply_image(wrap, d);
         let ka = ka_of(f);
         let rn = r.norm();
         if rn < ka.support_m {
@@ -379,11 +381,10 @@ fn wall_temperature_sums<K: Kernel, KA: Fn(usize) -> KernelAt>(
 #[inline(always)]
 fn wall_sums<K: Kernel, KA: Fn(usize) -> KernelAt>(
     kernel: &K,
-    domain: &Domain,
     p: &Particles,
     nb: &NeighbourSearch,
     w: usize,
-    wrap: bool,
+    wrap: Option<NearImage>,
     ka_of: &KA,
 ) -> (f64, f64, Vector3<f64>, Vector3<f64>) {
     let (mut sw, mut sp, mut sr, mut sv) = (0.0, 0.0, Vector3::zeros(), Vector3::zeros());
@@ -393,7 +394,7 @@ fn wall_sums<K: Kernel, KA: Fn(usize) -> KernelAt>(
             continue;
         }
         let d = p.position[w] - p.position[f];
-        let r = if wrap { domain.min_image(d) } else { d };
+        let r = apply_image(wrap, d);
         let ka = ka_of(f);
         let rn = r.norm();
         if rn >= ka.support_m {
@@ -425,7 +426,7 @@ struct RatesPass<'a, K: Kernel> {
     viscosity: bool,
     eta_factor: f64,
     g: Vector3<f64>,
-    /// See [`Domain::near_periodic_face`].
+    /// See [`Domain::near_image`].
     wrap_margin_m: f64,
     /// The elastic solid (None: off).
     elastic: Option<ElasticPass<'a>>,
@@ -468,7 +469,7 @@ impl<K: Kernel> RatesPass<'_, K> {
         let (lambda, mu, ghost_v, ghost_t, pr, vol) = (&lambda[..n], &mu[..n], &ghost_v[..n], &ghost_t[..n], &pr[..n], &vol[..n]);
         let xi = position[i];
         let vi = velocity[i];
-        let wrap = cfg.domain.near_periodic_face(&xi, self.wrap_margin_m);
+        let wrap = cfg.domain.near_image(&xi, self.wrap_margin_m);
         let (rho_i, hi) = (density[i], h_of(i));
         let elastic = self.elastic;
         let held = (p.phase[i] == Phase::Solid && elastic.is_none()) || fi.has(ParticleFlags::FROZEN);
@@ -480,53 +481,74 @@ impl<K: Kernel> RatesPass<'_, K> {
         let (pressure, p_i) = (&p.pressure[..n], p.pressure[i]);
         let (mut grad_p, mut grad_c) = (Vector3::zeros(), Vector3::zeros());
         let mut a = Vector3::zeros();
+        let mut a_visc = Vector3::zeros();
         let mut dh_sum = 0.0;
         let mut colour = Vector3::zeros();
-        for (&j, f_out) in nb.of(i).iter().zip(pf.iter_mut()) {
-            let j = j as usize;
-            let ka = ka_of(hi, j);
-            let Some((r, r2, fgrad, h)) = pair(kernel, cfg, &xi, &position[j], &ka, wrap) else {
-                *f_out = f64::NAN;
-                continue;
-            };
-            *f_out = fgrad;
-            if COLOUR {
-                colour += r * (fgrad * vol[j]);
-            }
-            let wall_j = flags[j].has(ParticleFlags::WALL);
-            let (m_j, rho_j) = (mass[j], density[j]);
-            let eta2 = eta_factor * h * h;
-            if fluid {
-                let grad = r * fgrad;
-                let vij = vi - velocity[j];
-                if !held {
-                    if diff_corr.is_some() {
-                        grad_p += grad * (vol[j] * (pressure[j] - p_i));
-                        grad_c += grad * vol[j];
-                    } else {
-                        a -= grad * (m_j * (pr_i + pr[j]));
+        // The pair loop, instantiated twice: with the plain difference (most
+        // particles) and with the minimum image near a periodic face.
+        // `$plain`: the plain fluid particle (fluid, viscous, not held, symmetric
+        // pressure term, no elastic stress), its branches folded at compile time.
+        macro_rules! pair_loop {
+            ($sep:expr, $plain:literal) => {{
+                let sep = $sep;
+                for (&j, f_out) in nb.of(i).iter().zip(pf.iter_mut()) {
+                    let j = j as usize;
+                    let ka = ka_of(hi, j);
+                    let Some((r, r2, fgrad, h)) = pair(kernel, &xi, &position[j], &ka, sep) else {
+                        *f_out = f64::NAN;
+                        continue;
+                    };
+                    *f_out = fgrad;
+                    if COLOUR {
+                        colour += r * (fgrad * vol[j]);
                     }
-                    if viscosity {
-                        let vv = if wall_j { vi - ghost_v[j] } else { vij };
-                        a += vv * (m_j * (mu_i + mu[j]) * fgrad * r2 / (rho_i * rho_j * (r2 + eta2)));
-                    }
-                    if let Some(e) = elastic {
-                        // (σ_i/ρ_i² C_i + σ_j/ρ_j² C_j + f^n (R_i + R_j)) · ∇_iW, less the
-                        // plain pressure term above (C = I: S_i/ρ_i² + S_j/ρ_j²).
-                        let mut t = e.s_r2[i] + e.s_r2[j];
-                        if e.artificial {
-                            let f = kernel.shape(r2.sqrt() / h) * e.inv_shape_dp;
-                            t += (e.art[i] + e.art[j]) * f.powi(e.exponent);
+                    let wall_j = flags[j].has(ParticleFlags::WALL);
+                    let m_j = mass[j];
+                    let eta2 = eta_factor * h * h;
+                    // F r²/(r² + η²), shared by the viscous and the conduction term.
+                    let damped = fgrad * r2 / (r2 + eta2);
+                    if $plain || fluid {
+                        let vij = vi - velocity[j];
+                        if $plain || !held {
+                            if !$plain && diff_corr.is_some() {
+                                let grad = r * fgrad;
+                                grad_p += grad * (vol[j] * (pressure[j] - p_i));
+                                grad_c += grad * vol[j];
+                            } else {
+                                a -= r * (fgrad * (m_j * (pr_i + pr[j])));
+                            }
+                            if $plain || viscosity {
+                                // m_j/(ρ_i ρ_j) = V_j/ρ_i: 1/ρ_i applied after the sum.
+                                let vv = if wall_j { vi - ghost_v[j] } else { vij };
+                                a_visc += vv * ((mu_i + mu[j]) * vol[j] * damped);
+                            }
+                            if let (false, Some(e)) = ($plain, elastic) {
+                                let grad = r * fgrad;
+                                // (σ_i/ρ_i² C_i + σ_j/ρ_j² C_j + f^n (R_i + R_j)) · ∇_iW, less the
+                                // plain pressure term above (C = I: S_i/ρ_i² + S_j/ρ_j²).
+                                let mut t = e.s_r2[i] + e.s_r2[j];
+                                if e.artificial {
+                                    let f = kernel.shape(r2.sqrt() / h) * e.inv_shape_dp;
+                                    t += (e.art[i] + e.art[j]) * f.powi(e.exponent);
+                                }
+                                a += t * grad * m_j;
+                            }
                         }
-                        a += t * grad * m_j;
+                    }
+                    if do_heat && (!wall_j || flags[j].has(ParticleFlags::FIXED_TEMPERATURE)) {
+                        // k_ij = 4 λ_i λ_j/(λ_i + λ_j): 4 λ_i applied after the sum.
+                        let l_j = lambda[j];
+                        dh_sum += vol[j] * (l_j / (l_i + l_j)) * (t_i - ghost_t[j]) * damped;
                     }
                 }
-            }
-            if do_heat && (!wall_j || flags[j].has(ParticleFlags::FIXED_TEMPERATURE)) {
-                let l_j = lambda[j];
-                let kij = 4.0 * l_i * l_j / (l_i + l_j);
-                dh_sum += vol[j] * kij * (t_i - ghost_t[j]) * fgrad * r2 / (r2 + eta2);
-            }
+            }};
+        }
+        let plain = fluid && viscosity && !held && diff_corr.is_none() && elastic.is_none();
+        match (wrap, plain) {
+            (None, true) => pair_loop!(PlainDifference, true),
+            (None, false) => pair_loop!(PlainDifference, false),
+            (Some(w), true) => pair_loop!(w, true),
+            (Some(w), false) => pair_loop!(w, false),
         }
         if fluid && !held {
             if let Some((c, surface)) = diff_corr {
@@ -534,10 +556,10 @@ impl<K: Kernel> RatesPass<'_, K> {
                 let jump = if surface { grad_c * (2.0 * p_i) } else { Vector3::zeros() };
                 a -= (c * grad_p + jump) / rho_i;
             }
-            *a_out = a + g;
+            *a_out = a + a_visc / rho_i + g;
         }
         if do_heat {
-            *dh_out = dh_sum / rho_i;
+            *dh_out = 4.0 * l_i * dh_sum / rho_i;
         }
         if COLOUR {
             *c_out = colour;
@@ -652,6 +674,26 @@ impl FourtakasRoot {
         FourtakasRoot { a, inv_gamma, rho0, b, rho0_a_root: rho0 * a.max(1e-12).powf(inv_gamma), u_per_gr, c }
     }
 
+    /// Largest |u| for [`eval_short`](Self::eval_short): its truncation error
+    /// ≈ |C(1/γ, 5)| |u|⁵ with |C(1/γ, 5)| < 0.03 for γ ≥ 1 is then below 3·10⁻¹⁷
+    /// relative, under a quarter of an ulp.
+    const SHORT_LIMIT: f64 = 1e-3;
+
+    /// Whether every |g·r| ≤ `g_r_max` keeps |u| within [`SHORT_LIMIT`](Self::SHORT_LIMIT).
+    #[inline]
+    fn short_series_covers(&self, g_r_max: f64) -> bool {
+        (self.u_per_gr * g_r_max).abs() <= Self::SHORT_LIMIT
+    }
+
+    /// [`eval`](Self::eval) by the series to u⁴, for |u| ≤ [`SHORT_LIMIT`](Self::SHORT_LIMIT)
+    /// (checked per particle by [`short_series_covers`](Self::short_series_covers)).
+    #[inline]
+    fn eval_short(&self, g_r: f64) -> f64 {
+        let u = self.u_per_gr * g_r;
+        let c = &self.c;
+        self.rho0_a_root * (1.0 + u * (c[0] + u * (c[1] + u * (c[2] + u * c[3]))))
+    }
+
     /// ρ₀ max(a − ρ₀ g_r/B, 10⁻¹²)^(1/γ) for g_r = g·r.
     #[inline]
     fn eval(&self, g_r: f64) -> f64 {
@@ -667,17 +709,16 @@ impl FourtakasRoot {
 }
 
 /// Interaction between particles i and j evaluated at the mean smoothing length
-/// (`ka`: the kernel at that length; `wrap`: apply the minimum image, see [`Domain::near_periodic_face`]).
+/// (`ka`: the kernel at that length; `wrap`: the minimum image near a periodic face, see [`Domain::near_image`]).
 #[inline]
-fn pair<K: Kernel>(
+fn pair<K: Kernel, S: Separation>(
     kernel: &K,
-    cfg: &SolverConfig,
     xi: &Vector3<f64>,
     xj: &Vector3<f64>,
     ka: &KernelAt,
-    wrap: bool,
+    wrap: S,
 ) -> Option<(Vector3<f64>, f64, f64, f64)> {
-    let r = if wrap { cfg.domain.min_image(xi - xj) } else { xi - xj };
+    let r = wrap.apply(xi - xj);
     let r2 = r.norm_squared();
     if r2 >= ka.support2_m2 || r2 == 0.0 {
         return None;
@@ -1078,12 +1119,12 @@ impl<K: Kernel> Solver<K> {
             if !p.flags[w].has(ParticleFlags::WALL | ParticleFlags::FIXED_TEMPERATURE) {
                 return;
             }
-            let wrap = cfg.domain.near_periodic_face(&p.position[w], margin);
+            let wrap = cfg.domain.near_image(&p.position[w], margin);
             let (sw, st) = match h0 {
-                Some(ka0) => wall_temperature_sums(kernel, &cfg.domain, p, nb, w, wrap, &move |_| ka0),
+                Some(ka0) => wall_temperature_sums(kernel, p, nb, w, wrap, &move |_| ka0),
                 None => {
                     let (h, hw) = (&p.smoothing_length, p.smoothing_length[w]);
-                    wall_temperature_sums(kernel, &cfg.domain, p, nb, w, wrap, &|f| KernelAt::new(kernel, 0.5 * (hw + h[f]), dim))
+                    wall_temperature_sums(kernel, p, nb, w, wrap, &|f| KernelAt::new(kernel, 0.5 * (hw + h[f]), dim))
                 }
             };
             if sw > 0.0 {
@@ -1110,12 +1151,12 @@ impl<K: Kernel> Solver<K> {
                 if !p.is_wall(w) {
                     return;
                 }
-                let wrap = cfg.domain.near_periodic_face(&p.position[w], margin);
+                let wrap = cfg.domain.near_image(&p.position[w], margin);
                 let (sw, sp, sr, sv) = match h0 {
-                    Some(ka0) => wall_sums(kernel, &cfg.domain, p, nb, w, wrap, &move |_| ka0),
+                    Some(ka0) => wall_sums(kernel, p, nb, w, wrap, &move |_| ka0),
                     None => {
                         let (h, hw) = (&p.smoothing_length, p.smoothing_length[w]);
-                        wall_sums(kernel, &cfg.domain, p, nb, w, wrap, &|f| KernelAt::new(kernel, 0.5 * (hw + h[f]), dim))
+                        wall_sums(kernel, p, nb, w, wrap, &|f| KernelAt::new(kernel, 0.5 * (hw + h[f]), dim))
                     }
                 };
                 let slot = &mats[p.material[w] as usize];
@@ -1172,7 +1213,7 @@ impl<K: Kernel> Solver<K> {
                     return;
                 }
                 if ec.corrected_gradient {
-                    let wrap = cfg.domain.near_periodic_face(&p.position[j], margin);
+                    let wrap = cfg.domain.near_image(&p.position[j], margin);
                     *cj = match uniform {
                         Some(ka0) => gradient_correction(kernel, cfg, p, nb, vol, j, wrap, &move |_| ka0),
                         None => gradient_correction(kernel, cfg, p, nb, vol, j, wrap, &|k| KernelAt::new(kernel, 0.5 * (h[j] + h[k]), dim)),
@@ -1214,7 +1255,7 @@ impl<K: Kernel> Solver<K> {
                 if p.flags[j].has(ParticleFlags::WALL) || held || (elastic_on && elastic_phase(p.phase[j], p.flags[j])) {
                     return;
                 }
-                let wrap = cfg.domain.near_periodic_face(&p.position[j], margin);
+                let wrap = cfg.domain.near_image(&p.position[j], margin);
                 *cj = match uniform {
                     Some(ka0) => gradient_correction(kernel, cfg, p, nb, vol, j, wrap, &move |_| ka0),
                     None => gradient_correction(kernel, cfg, p, nb, vol, j, wrap, &|k| KernelAt::new(kernel, 0.5 * (h[j] + h[k]), dim)),
@@ -1271,13 +1312,14 @@ impl<K: Kernel> Solver<K> {
         let mats = &self.materials;
         let p = &self.particles;
         let nb = &self.neighbours;
-        let Workspace { drho, rho0, pair_f, vol, .. } = &mut self.ws;
-        let (rho0, pair_f, vol) = (&*rho0, &*pair_f, &*vol);
+        let Workspace { drho, rho0, pair_f, vol, rho_ratio, .. } = &mut self.ws;
+        rho_ratio.par_iter_mut().zip(p.density.par_iter()).zip(rho0.par_iter()).for_each(|((q, &rho), &rho0)| *q = rho / rho0);
+        let (rho0, pair_f, vol, rho_ratio) = (&*rho0, &*pair_f, &*vol, &rho_ratio[..p.len()]);
         let g = cfg.gravity_m_s2;
         let periodic = cfg.domain.any_periodic();
         let margin = nb.wrap_margin_m();
         let n = p.len();
-        let (position, velocity, density, flags) = (&p.position[..n], &p.velocity[..n], &p.density[..n], &p.flags[..n]);
+        let (position, velocity, flags) = (&p.position[..n], &p.velocity[..n], &p.flags[..n]);
         let vol = &vol[..n];
         let (delta, fourtakas) = match cfg.density_diffusion {
             DensityDiffusion::None => (0.0, false),
@@ -1291,7 +1333,7 @@ impl<K: Kernel> Solver<K> {
             }
             let xi = p.position[i];
             let vi = p.velocity[i];
-            let (rho_i, hi) = (p.density[i], p.smoothing_length[i]);
+            let (rho_i, hi, rho0_i) = (p.density[i], p.smoothing_length[i], rho0[i]);
             let slot = &mats[p.material[i] as usize];
             let (c0, gamma) = (slot.eos.sound_speed_m_s, slot.eos.gamma);
             let b_i = rho0[i] * c0 * c0 / gamma;
@@ -1301,35 +1343,53 @@ impl<K: Kernel> Solver<K> {
             let mut drho_sum = 0.0;
             let mut diff_sum = 0.0;
             let pf = &pair_f[nb.offset(i)..nb.offset(i + 1)];
-            let wrap = periodic && cfg.domain.near_periodic_face(&xi, margin);
-            for (&j, &fgrad) in nb.of(i).iter().zip(pf) {
-                if fgrad.is_nan() {
-                    continue;
-                }
-                let j = j as usize;
-                let d = xi - position[j];
-                let r = if wrap { cfg.domain.min_image(d) } else { d };
-                let (rho_j, v_j) = (density[j], vol[j]);
-                drho_sum += v_j * (vi - velocity[j]).dot(&r) * fgrad;
-                if delta > 0.0 && !flags[j].has(ParticleFlags::WALL) {
-                    // j's density in i's reference state, ρ_j ρ₀_i/ρ₀_j: the term
-                    // diffuses ρ/ρ₀ (i.e. pressure), not ρ itself, so that a jump of
-                    // ρ₀(T) (melting, hot liquid next to cold) is not diffused into
-                    // a spurious pressure. Exactly ρ_j when ρ₀ is uniform.
-                    let rho_j = rho_j * (rho0[i] / rho0[j]);
-                    let mut drho_ji = rho_j - rho_i;
-                    if fourtakas {
-                        // Hydrostatic density difference ρ^H_j − ρ_i with p^H_j = p_i + ρ₀ g·r_ji
-                        // (r_ji = −r) through the Tait EOS: ρ₀(1 + p^H_j/B)^(1/γ) − ρ_i. This is
-                        // Fourtakas et al.'s ρ₀[(1 + ρ₀ g z_ji/B)^(1/γ) − 1] without its
-                        // linearisation about ρ₀, so a settled column is not diffused at depth.
-                        drho_ji = rho_j - root.eval(g.dot(&r));
+            let wrap = if periodic { cfg.domain.near_image(&xi, margin) } else { None };
+            // Instantiated for the plain difference and for the minimum image (see `rates`).
+            // `$short`: Fourtakas diffusion with every pair's |u| within the short series.
+            macro_rules! pair_loop {
+                ($sep:expr, $short:literal) => {{
+                    let sep = $sep;
+                    for (&j, &fgrad) in nb.of(i).iter().zip(pf) {
+                        if fgrad.is_nan() {
+                            continue;
+                        }
+                        let j = j as usize;
+                        let d = xi - position[j];
+                        let r = sep.apply(d);
+                        let v_j = vol[j];
+                        drho_sum += v_j * (vi - velocity[j]).dot(&r) * fgrad;
+                        if ($short || delta > 0.0) && !flags[j].has(ParticleFlags::WALL) {
+                            // j's density in i's reference state, ρ_j ρ₀_i/ρ₀_j: the term
+                            // diffuses ρ/ρ₀ (i.e. pressure), not ρ itself, so that a jump of
+                            // ρ₀(T) (melting, hot liquid next to cold) is not diffused into
+                            // a spurious pressure. ρ_j to round-off when ρ₀ is uniform.
+                            let rho_j = rho0_i * rho_ratio[j];
+                            let mut drho_ji = rho_j - rho_i;
+                            if $short {
+                                drho_ji = rho_j - root.eval_short(g.dot(&r));
+                            } else if fourtakas {
+                                // Hydrostatic density difference ρ^H_j − ρ_i with p^H_j = p_i + ρ₀ g·r_ji
+                                // (r_ji = −r) through the Tait EOS: ρ₀(1 + p^H_j/B)^(1/γ) − ρ_i. This is
+                                // Fourtakas et al.'s ρ₀[(1 + ρ₀ g z_ji/B)^(1/γ) − 1] without its
+                                // linearisation about ρ₀, so a settled column is not diffused at depth.
+                                drho_ji = rho_j - root.eval(g.dot(&r));
+                            }
+                            // ψ_ij (r_ji·∇_iW)/r² V_j with r_ji·∇_iW = −F r²; the factor −2
+                            // is applied after the sum (exact: a power of two).
+                            diff_sum += drho_ji * fgrad * v_j;
+                        }
                     }
-                    // ψ_ij (r_ji·∇_iW)/r² V_j with r_ji·∇_iW = −F r².
-                    diff_sum += 2.0 * drho_ji * (-fgrad) * v_j;
-                }
+                }};
             }
-            *drho_out = rho_i * drho_sum + delta * hi * c0 * diff_sum;
+            // |u| = |s (g·r)| ≤ |s| |g| r_max over the listed pairs.
+            let short = fourtakas && delta > 0.0 && root.short_series_covers(g.norm() * margin);
+            match (wrap, short) {
+                (None, true) => pair_loop!(PlainDifference, true),
+                (None, false) => pair_loop!(PlainDifference, false),
+                (Some(w), true) => pair_loop!(w, true),
+                (Some(w), false) => pair_loop!(w, false),
+            }
+            *drho_out = rho_i * drho_sum + delta * hi * c0 * (-2.0 * diff_sum);
         });
     }
 
@@ -1360,7 +1420,7 @@ impl<K: Kernel> Solver<K> {
             }
             let xi = position[i];
             let vi = velocity[i];
-            let wrap = periodic && cfg.domain.near_periodic_face(&xi, margin);
+            let wrap = if periodic { cfg.domain.near_image(&xi, margin) } else { None };
             let pf = &pair_f[nb.offset(i)..nb.offset(i + 1)];
             let mut l = Matrix3::zeros();
             for (&j, &fgrad) in nb.of(i).iter().zip(pf) {
@@ -1369,7 +1429,7 @@ impl<K: Kernel> Solver<K> {
                 }
                 let j = j as usize;
                 let dij = xi - position[j];
-                let r = if wrap { cfg.domain.min_image(dij) } else { dij };
+                let r = apply_image(wrap, dij);
                 let vj = if flags[j].has(ParticleFlags::WALL) { ghost_v[j] } else { velocity[j] };
                 let grad_v = r * (fgrad * vol[j]);
                 l += (vj - vi) * grad_v.transpose();
@@ -1555,6 +1615,20 @@ mod tests {
                     let exact = rho0 * (a - rho0 * g_r / b).max(1e-12).powf(1.0 / gamma);
                     let got = root.eval(g_r);
                     assert!((got - exact).abs() <= 6.0 * f64::EPSILON * exact, "γ {gamma}, a {a}, g·r {g_r}: {got} vs {exact}");
+                }
+            }
+        }
+        // The short series where a particle's pairs all lie within its range.
+        for gamma in [1.0, 1.4, 3.3, 7.0] {
+            for a in [0.9, 1.0, 1.003, 1.2] {
+                let root = FourtakasRoot::new(a, rho0, b, gamma);
+                let g_r_max = FourtakasRoot::SHORT_LIMIT / root.u_per_gr.abs();
+                assert!(root.short_series_covers(g_r_max) && !root.short_series_covers(1.01 * g_r_max));
+                for k in -50..=50 {
+                    let g_r = g_r_max * k as f64 / 50.0;
+                    let exact = rho0 * (a - rho0 * g_r / b).powf(1.0 / gamma);
+                    let got = root.eval_short(g_r);
+                    assert!((got - exact).abs() <= 6.0 * f64::EPSILON * exact, "short: γ {gamma}, a {a}, g·r {g_r}: {got} vs {exact}");
                 }
             }
         }

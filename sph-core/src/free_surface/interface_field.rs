@@ -381,7 +381,8 @@ pub(super) fn pair<K: Kernel>(ctx: &StepContext<'_, K>, ka: &KernelAt, i: usize,
     if r2 >= rc * rc || r2 == 0.0 {
         return None;
     }
-    Some((r, ctx.kernel.gradient_factor(r2.sqrt(), h, ctx.dim())))
+    // Through `KernelAt` at the mean h, as the solver's pair pass.
+    Some((r, KernelAt::new(ctx.kernel, h, ctx.dim()).gradient_factor(ctx.kernel, r2.sqrt())))
 }
 
 /// Calls `f(j, r_ij, F_ij)` for every neighbour j of i inside the kernel support,

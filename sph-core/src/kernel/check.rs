@@ -210,6 +210,7 @@ pub fn check<K: Kernel + ?Sized>(kernel: &K, dim: Dimension) -> Result<KernelRep
             ("w", kernel.w(q, h, dim), sigma * kernel.shape(q)),
             ("dw_dr", kernel.dw_dr(q, h, dim), sigma * kernel.shape_derivative(q)),
             ("gradient_factor", kernel.gradient_factor(q, h, dim), sigma * kernel.shape_derivative(q) / q),
+            ("shape_derivative_over_q", sigma * kernel.shape_derivative_over_q(q), sigma * kernel.shape_derivative(q) / q),
         ];
         for (method, value, expected) in checks {
             let agrees = (value - expected).abs() <= 1e-12 * expected.abs().max(sigma * f0.abs() * 1e-3);

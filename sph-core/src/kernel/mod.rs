@@ -89,12 +89,13 @@ impl From<Dimension> for u8 {
 /// ```
 ///
 /// # Contract
-/// Implement the five required methods. The provided `w`, `dw_dr` and
-/// `gradient_factor` may be overridden (e.g. for speed) but must return the same
-/// values as σ_d h⁻ᵈ f(r/h) and its derivative: the solver's hot loops hoist
-/// σ_d/hᵈ and σ_d/hᵈ⁺¹ out of the pair loops and evaluate `shape` /
-/// `shape_derivative` directly. `sph_core::kernel::check` verifies this along with
-/// normalisation, gradient consistency, compact support and positivity.
+/// Implement the five required methods. The provided `w`, `dw_dr`,
+/// `gradient_factor` and `shape_derivative_over_q` may be overridden (e.g. for
+/// speed) but must return the same values as σ_d h⁻ᵈ f(r/h), its derivative and
+/// f'(q)/q: the solver's hot loops hoist σ_d/hᵈ and σ_d/hᵈ⁺² out of the pair loops
+/// and evaluate `shape` / `shape_derivative_over_q` directly (F = σ_d/hᵈ⁺² ·
+/// f'(q)/q). `sph_core::kernel::check` verifies this along with normalisation,
+/// gradient consistency, compact support and positivity.
 pub trait Kernel: Send + Sync {
     /// Short name (used in reports and case files).
     fn name(&self) -> &str;
@@ -106,6 +107,22 @@ pub trait Kernel: Send + Sync {
     fn shape_derivative(&self, q: f64) -> f64;
     /// σ_d, the normalisation constant in `dim` dimensions.
     fn normalisation(&self, dim: Dimension) -> f64;
+
+    /// f'(q)/q for q > 0, the kernel-gradient factor in shape units: F(r) =
+    /// (dW/dr)/r = σ_d/hᵈ⁺² · f'(q)/q. The default divides; a kernel whose f'
+    /// carries a factor q (the Wendland functions) overrides it with the quotient
+    /// written out, which saves a division per pair in the solver's pair loops.
+    ///
+    /// ```
+    /// use sph_core::kernel::{Kernel, WendlandC2};
+    /// let q = 0.7;
+    /// let k = WendlandC2;
+    /// assert!((k.shape_derivative_over_q(q) - k.shape_derivative(q) / q).abs() < 1e-15);
+    /// ```
+    #[inline]
+    fn shape_derivative_over_q(&self, q: f64) -> f64 {
+        self.shape_derivative(q) / q
+    }
 
     /// Support radius κh in m.
     #[inline]

@@ -45,6 +45,15 @@ impl Kernel for WendlandC2 {
         }
     }
     #[inline]
+    fn shape_derivative_over_q(&self, q: f64) -> f64 {
+        if q < 2.0 {
+            let t = 1.0 - 0.5 * q;
+            -5.0 * t * t * t
+        } else {
+            0.0
+        }
+    }
+    #[inline]
     fn normalisation(&self, dim: Dimension) -> f64 {
         match dim {
             // The 2D/3D function is also positive definite in 1D; its 1D

@@ -44,6 +44,17 @@ impl Kernel for WendlandC4 {
         }
     }
     #[inline]
+    fn shape_derivative_over_q(&self, q: f64) -> f64 {
+        if q < 2.0 {
+            // −3P + tP' = −(14/3) q (1 + 5q/2).
+            let t = 1.0 - 0.5 * q;
+            let t5 = t * t * t * t * t;
+            -14.0 / 3.0 * t5 * (1.0 + 2.5 * q)
+        } else {
+            0.0
+        }
+    }
+    #[inline]
     fn normalisation(&self, dim: Dimension) -> f64 {
         match dim {
             // ∫_{-2}^{2} f dq = 32/27 (Beta integrals), so σ₁ = 27/32.
