@@ -505,8 +505,18 @@ impl<K: Kernel> RatesPass<'_, K> {
                     let wall_j = flags[j].has(ParticleFlags::WALL);
                     let m_j = mass[j];
                     let eta2 = eta_factor * h * h;
-                    // F r²/(r² + η²), shared by the viscous and the conduction term.
-                    let damped = fgrad * r2 / (r2 + eta2);
+                    // Conduction: k_ij = 4 λ_i λ_j/(λ_i + λ_j) with 4 λ_i applied after the
+                    // sum. With it, one division serves both F r²/(r² + η²) (shared with the
+                    // viscous term) and λ_j/(λ_i + λ_j).
+                    let damped = if do_heat && (!wall_j || flags[j].has(ParticleFlags::FIXED_TEMPERATURE)) {
+                        let (l_j, fr2) = (lambda[j], fgrad * r2);
+                        let l_sum = l_i + l_j;
+                        let inv = 1.0 / ((r2 + eta2) * l_sum);
+                        dh_sum += vol[j] * (fr2 * l_j * inv) * (t_i - ghost_t[j]);
+                        fr2 * l_sum * inv
+                    } else {
+                        fgrad * r2 / (r2 + eta2)
+                    };
                     if $plain || fluid {
                         let vij = vi - velocity[j];
                         if $plain || !held {
@@ -534,11 +544,6 @@ impl<K: Kernel> RatesPass<'_, K> {
                                 a += t * grad * m_j;
                             }
                         }
-                    }
-                    if do_heat && (!wall_j || flags[j].has(ParticleFlags::FIXED_TEMPERATURE)) {
-                        // k_ij = 4 λ_i λ_j/(λ_i + λ_j): 4 λ_i applied after the sum.
-                        let l_j = lambda[j];
-                        dh_sum += vol[j] * (l_j / (l_i + l_j)) * (t_i - ghost_t[j]) * damped;
                     }
                 }
             }};
