@@ -6,8 +6,11 @@
 //! smoothing lengths r_c = κ(h_i + h_j)/2; with [`NeighbourSearch::update_for_particles`]
 //! the lists of wall particles hold only non-wall particles), sorted by index
 //! so that sums run in the same order whenever the lists are rebuilt (restarts
-//! are bit-identical). Lists are rebuilt when some particle has moved more than
-//! skin/2 since the last build. The lists are stored flat (CSR: one `Vec<u32>`
+//! are bit-identical). Lists are rebuilt when the two largest displacements
+//! since the last build sum to more than the skin: a pair's separation changes by
+//! at most the sum of its two displacements, so until then no unlisted pair can
+//! have come within the cutoff (this lets a few fast particles, e.g. at a free
+//! surface, move up to a whole skin before the lists are rebuilt). The lists are stored flat (CSR: one `Vec<u32>`
 //! of all entries and per-particle offsets, see [`NeighbourSearch::offset`]) so
 //! that the solver can keep per-pair data in one array beside them; the build
 //! scratch keeps its capacity, so steady-state updates do not allocate.
@@ -49,9 +52,9 @@ impl NeighbourSearch {
         self.skin_m
     }
 
-    /// Radius of the lists at the last build in m (cutoff + skin). Since no
-    /// particle has moved more than skin/2 since then, every listed pair is now
-    /// closer than `reach_m() + skin_m()` (minimum image).
+    /// Radius of the lists at the last build in m (cutoff + skin). Since no two
+    /// particles have together moved more than the skin since then, every listed
+    /// pair is now closer than `reach_m() + skin_m()` (minimum image).
     pub fn reach_m(&self) -> f64 {
         self.cutoff_m + self.skin_m
     }
@@ -160,9 +163,16 @@ impl NeighbourSearch {
         flags: Option<&[ParticleFlags]>,
     ) -> bool {
         let need = !self.valid || self.reference.len() != positions.len() || cutoff_m > self.cutoff_m || {
-            let half_skin2 = (0.5 * self.skin_m).powi(2);
+            // The two largest squared displacements (max is exact in any order, so
+            // the decision does not depend on the thread count).
             let reference = &self.reference;
-            positions.par_iter().zip(reference.par_iter()).any(|(x, x0)| domain.min_image(x - x0).norm_squared() > half_skin2)
+            let (d1, d2) = positions
+                .par_iter()
+                .zip(reference.par_iter())
+                .map(|(x, x0)| domain.min_image(x - x0).norm_squared())
+                .fold(|| (0.0, 0.0), push_top_two)
+                .reduce(|| (0.0, 0.0), |a, b| push_top_two(push_top_two(a, b.0), b.1));
+            d1.sqrt() + d2.sqrt() > self.skin_m
         };
         if need {
             self.rebuild_impl(domain, positions, cutoff_m, h, flags);
@@ -394,6 +404,18 @@ enum PairRadius<'a> {
     MeanH(&'a [f64], f64),
 }
 
+/// The two largest of (`top.0` ≥ `top.1`) and `v`.
+#[inline]
+fn push_top_two(top: (f64, f64), v: f64) -> (f64, f64) {
+    if v > top.0 {
+        (v, top.0)
+    } else if v > top.1 {
+        (top.0, v)
+    } else {
+        top
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -482,15 +504,28 @@ mod tests {
     }
 
     #[test]
-    fn skin_delays_rebuild_until_half_skin_is_exceeded() {
+    fn skin_delays_rebuild_until_the_two_largest_moves_exceed_it() {
         let domain = Domain::new(Dimension::Two, Vector3::zeros(), Vector3::new(1.0, 1.0, 0.0));
         let mut x: Vec<Vector3<f64>> = (0..100).map(|k| Vector3::new((k % 10) as f64 * 0.1, (k / 10) as f64 * 0.1, 0.0)).collect();
-        let mut ns = NeighbourSearch::new(0.02);
-        assert!(ns.update(&domain, &x, 0.15));
-        x[5].x += 0.009;
-        assert!(!ns.update(&domain, &x, 0.15));
-        x[5].x += 0.002;
-        assert!(ns.update(&domain, &x, 0.15));
+        let (skin, cutoff) = (0.02, 0.095);
+        let mut ns = NeighbourSearch::new(skin);
+        assert!(ns.update(&domain, &x, cutoff));
+        // One particle alone may move (almost) a whole skin: every pair within the
+        // cutoff is still listed.
+        x[5].x += 0.015;
+        x[44].y -= 0.004;
+        assert!(!ns.update(&domain, &x, cutoff));
+        for i in 0..x.len() {
+            for j in 0..x.len() {
+                if i != j && (x[i] - x[j]).norm() < cutoff {
+                    assert!(ns.of(i).contains(&(j as u32)), "pair {i}-{j} within the cutoff is not listed");
+                }
+            }
+        }
+        // A second particle's move brings the sum of the two largest past the skin.
+        x[44].y -= 0.002;
+        assert!(ns.update(&domain, &x, cutoff));
         assert_eq!(ns.rebuild_count(), 2);
+        assert_eq!(push_top_two(push_top_two(push_top_two((0.0, 0.0), 2.0), 3.0), 1.0), (3.0, 2.0));
     }
 }
