@@ -34,7 +34,7 @@ rays = 2000
 seed = 3
 [coupling]
 capillary_radius = "0.15 mm"
-cross_section_times = ["20 us"]
+cross_section_times = ["20 us", "30 us"]
 [output]
 snapshot_interval = "10 us"
 checkpoint_interval = "10 us"
@@ -76,9 +76,15 @@ fn run_writes_the_weld_outputs_and_restarts_bit_identically() {
     let l = &w["energy_ledger_j"];
     assert!(l["optics_residual"].as_f64().unwrap().abs() < 1e-9 * l["laser_in"].as_f64().unwrap());
     assert!(l["metal_residual"].as_f64().unwrap().abs() < 1e-9 * l["deposited_into_sph"].as_f64().unwrap());
-    for f in
-        ["capillary.pvd", "capillary_000000.vtp", "particles.pvd", "depth_power.png", "cross_section_0.020ms.png", "sph_timeseries.csv"]
-    {
+    for f in [
+        "capillary.pvd",
+        "capillary_000000.vtp",
+        "particles.pvd",
+        "depth_power.png",
+        "cross_section_0.020ms.png",
+        "cross_section_0.030ms.png",
+        "sph_timeseries.csv",
+    ] {
         assert!(full.join(f).exists(), "{f} missing");
     }
     // interrupted after 7 steps, then restarted: identical timeseries
@@ -99,7 +105,7 @@ fn bad_weld_cases_are_rejected_before_the_run() {
         ("power_w = 84.0", "power_w = -84.0", "positive"),
         ("[coupling]\ncapillary_radius = \"0.15 mm\"", "[coupling]\ncapillary_radius = \"0.05 mm\"", "capillary_radius"),
         ("[raytracing]\n", "[raytracing]\nbogus = 1\n", "unknown field"),
-        ("[coupling]\ncapillary_radius = \"0.15 mm\"\ncross_section_times = [\"20 us\"]\n", "", "all three sections"),
+        ("[coupling]\ncapillary_radius = \"0.15 mm\"\ncross_section_times = [\"20 us\", \"30 us\"]\n", "", "all three sections"),
     ] {
         assert!(CASE.contains(from), "test setup: {from}");
         let case = write_case(&dir, &CASE.replace(from, to));

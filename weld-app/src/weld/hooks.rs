@@ -179,7 +179,7 @@ impl RunHooks {
             .cross_section_times
             .iter()
             .map(|d| d.0)
-            .filter(|&ts| t >= ts && !self.cross_sections_done.contains(&ts))
+            .filter(|&ts| reached(t, ts) && !self.cross_sections_done.contains(&ts))
             .collect();
         for ts in due {
             self.cross_sections_done.push(ts);
@@ -267,5 +267,25 @@ impl RunHooks {
             );
         }
         Ok(Value::Object(extra))
+    }
+}
+
+/// Whether the clock `t_s` has reached the event time `event_s`, with the run
+/// loop's tolerance: a step that lands on an event (or on the end time) by summed
+/// Δt can fall short of it by round-off (observed: 2.9999999999999584e-3 s for a
+/// 3 ms end time after 35 000 steps).
+fn reached(t_s: f64, event_s: f64) -> bool {
+    t_s >= event_s * (1.0 - 1e-12)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::reached;
+
+    #[test]
+    fn an_event_at_the_end_time_is_reached_despite_round_off() {
+        assert!(reached(2.9999999999999584e-3, 3.0e-3));
+        assert!(reached(3.0e-3, 3.0e-3));
+        assert!(!reached(2.99e-3, 3.0e-3));
     }
 }
