@@ -122,7 +122,7 @@ pub struct BenchReport {
     pub neighbour_rebuilds: u64,
     /// Wall-clock seconds of one full neighbour-list build of the final state
     /// (timed separately: short runs often see no rebuild; the lists are rebuilt
-    /// when a particle has moved half the skin).
+    /// when the two largest displacements sum to more than the skin).
     pub rebuild_s: f64,
 }
 
