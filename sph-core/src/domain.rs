@@ -202,3 +202,53 @@ pub(crate) fn apply_image(image: Option<NearImage>, d: Vector3<f64>) -> Vector3<
         None => d,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic sequence in [0, 1) (no RNG dependency in this crate).
+    fn unit(k: u64) -> f64 {
+        let x = k.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(0x2545_F491_4F6C_DD1D);
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// For every pair closer than the margin, `near_image(x_i).apply(x_i − x_j)`
+    /// is `min_image(x_i − x_j)` bit for bit, and `None` only where the plain
+    /// difference is already the minimum image.
+    #[test]
+    fn near_image_matches_min_image_bit_for_bit() {
+        let margin = 0.09;
+        for periodic in [[true, false, false], [true, true, false], [true, true, true], [false, true, true]] {
+            let mut d = Domain::new(Dimension::Three, Vector3::new(-0.3, 0.1, 2.0), Vector3::new(0.7, 0.55, 2.8));
+            d.periodic = periodic;
+            let ext = d.extent_m();
+            let mut k = 0u64;
+            let mut near_pairs = 0;
+            for _ in 0..20_000 {
+                let mut next = || {
+                    k += 1;
+                    unit(k)
+                };
+                let xi = d.min_m + Vector3::new(next() * ext.x, next() * ext.y, next() * ext.z);
+                // A partner within the margin, wrapped back into the box.
+                let dir = Vector3::new(next() - 0.5, next() - 0.5, next() - 0.5);
+                let xj = d.wrap(xi + dir.normalize() * (next() * margin));
+                if !d.contains(&xj) {
+                    continue;
+                }
+                let r = xi - xj;
+                let exact = d.min_image(r);
+                match d.near_image(&xi, margin) {
+                    Some(w) => {
+                        near_pairs += 1;
+                        let got = w.apply(r);
+                        assert!((0..3).all(|a| got[a].to_bits() == exact[a].to_bits()), "{xi:?} {xj:?}: {got:?} vs {exact:?}");
+                    }
+                    None => assert!((0..3).all(|a| r[a].to_bits() == exact[a].to_bits()), "{xi:?} {xj:?} needs the image"),
+                }
+            }
+            assert!(near_pairs > 1000, "{periodic:?}: only {near_pairs} pairs near a face");
+        }
+    }
+}
