@@ -2,7 +2,9 @@
 //! [`check`] that any user kernel can be run through.
 //!
 //! A kernel is written as W(r, h) = σ_d / h^d · f(q), q = r/h, with compact
-//! support q < κ. Its gradient is ∇_i W(r_ij, h) = (σ_d / h^(d+1)) f'(q) r_ij / r.
+//! support q < κ. Its gradient is ∇_i W(r_ij, h) = (σ_d / h^(d+1)) f'(q) r_ij / r
+//! = (σ_d / h^(d+2)) (f'(q)/q) r_ij, the form the pair loops evaluate
+//! ([`Kernel::shape_derivative_over_q`]: no division for the Wendland kernels).
 
 mod check;
 mod cubic_spline;
