@@ -73,6 +73,11 @@ fn run_writes_the_weld_outputs_and_restarts_bit_identically() {
     let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(full.join("summary.json")).unwrap()).unwrap();
     let w = &summary["weld"];
     assert_eq!(w["ray_tracing_calls"], 6);
+    for q in ["capillary_depth_m", "absorbed_power_w"] {
+        for k in ["mean", "std", "standard_error", "autocorrelation_samples"] {
+            assert!(w[q].get(k).is_some(), "summary.json weld.{q}.{k} missing");
+        }
+    }
     let l = &w["energy_ledger_j"];
     assert!(l["optics_residual"].as_f64().unwrap().abs() < 1e-9 * l["laser_in"].as_f64().unwrap());
     assert!(l["metal_residual"].as_f64().unwrap().abs() < 1e-9 * l["deposited_into_sph"].as_f64().unwrap());
@@ -161,6 +166,7 @@ fn sweep_compares_scattering_variants() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let csv = std::fs::read_to_string(out_dir.join("comparison.csv")).unwrap();
     assert_eq!(csv.lines().count(), 4, "{csv}");
+    assert!(csv.starts_with("variant,depth_mean_m,depth_std_m,depth_standard_error_m,"), "{csv}");
     assert!(csv.contains("\nN,") && csv.contains("\nS:1,") && csv.contains("\nV:3.5:0,"));
     assert!(out_dir.join("depth_error_bars.png").exists());
     let bad = weld_app(&["sweep", case.to_str().unwrap(), "--scattering", "Q:1"]);

@@ -85,6 +85,7 @@ pub fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), AppError> {
             label.clone(),
             f(&w["capillary_depth_m"]["mean"]),
             f(&w["capillary_depth_m"]["std"]),
+            f(&w["capillary_depth_m"]["standard_error"]),
             f(&w["absorbed_power_w"]["mean"]),
             f(&w["absorbed_power_w"]["std"]),
             f(&w["depth_absorbed_correlation"]),
@@ -93,18 +94,31 @@ pub fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), AppError> {
     }
     let csv_path = dir.join("comparison.csv");
     write_atomic(&csv_path, |w| {
-        writeln!(w, "variant,depth_mean_m,depth_std_m,absorbed_mean_w,absorbed_std_w,depth_absorbed_correlation,status")?;
+        writeln!(
+            w,
+            "variant,depth_mean_m,depth_std_m,depth_standard_error_m,absorbed_mean_w,absorbed_std_w,depth_absorbed_correlation,status"
+        )?;
         for r in &rows {
-            writeln!(w, "{},{:e},{:e},{:e},{:e},{:e},{}", r.0, r.1, r.2, r.3, r.4, r.5, r.6)?;
+            writeln!(w, "{},{:e},{:e},{:e},{:e},{:e},{:e},{}", r.0, r.1, r.2, r.3, r.4, r.5, r.6, r.7)?;
         }
         Ok(())
     })
     .map_err(|e| AppError::io(&csv_path, e))?;
     let mut md = String::from(
-        "| variant | depth mean (mm) | depth std (mm) | absorbed mean (W) | absorbed std (W) | corr(depth, P_abs) | status |\n|---|---|---|---|---|---|---|\n",
+        "| variant | depth mean (mm) | depth std (mm) | depth SE of the mean (mm) | absorbed mean (W) | absorbed std (W) | corr(depth, P_abs) | status |\n|---|---|---|---|---|---|---|---|\n",
     );
     for r in &rows {
-        md += &format!("| {} | {:.4} | {:.4} | {:.1} | {:.1} | {:.2} | {} |\n", r.0, r.1 * 1e3, r.2 * 1e3, r.3, r.4, r.5, r.6);
+        md += &format!(
+            "| {} | {:.4} | {:.4} | {:.4} | {:.1} | {:.1} | {:.2} | {} |\n",
+            r.0,
+            r.1 * 1e3,
+            r.2 * 1e3,
+            r.3 * 1e3,
+            r.4,
+            r.5,
+            r.6,
+            r.7
+        );
     }
     let md_path = dir.join("comparison.md");
     write_atomic(&md_path, |w| w.write_all(md.as_bytes())).map_err(|e| AppError::io(&md_path, e))?;

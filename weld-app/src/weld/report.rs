@@ -30,6 +30,44 @@ pub fn mean_std(v: &[f64]) -> (f64, f64) {
     (m, var.sqrt())
 }
 
+/// Standard error of the mean of a correlated series and its integrated
+/// autocorrelation time τ in samples: τ = 1 + 2 Σ_k ρ_k, summed from lag 1 up to
+/// the first lag with ρ_k ≤ 0 (or n/4), ρ_k = ⟨(x_i − m)(x_{i+k} − m)⟩/σ² with
+/// the population variance σ²; SE = σ √(τ/n). Consecutive ray-tracing calls are
+/// correlated (the capillary moves on a time scale of several calls), so SE is
+/// larger than σ/√n; compare variants by their means ± SE, not ± σ.
+/// (NaN, NaN) for fewer than 2 values; (0, 1) for a constant series.
+///
+/// ```
+/// use weld_app::weld::report::standard_error;
+/// // Uncorrelated (alternating): τ = 1, SE = σ/√n.
+/// assert_eq!(standard_error(&[1.0, -1.0, 1.0, -1.0]), (0.5, 1.0));
+/// // A slow drift: τ > 1, SE > σ/√n.
+/// let drift: Vec<f64> = (0..40).map(|k| (k as f64 * 0.1).sin()).collect();
+/// let (se, tau) = standard_error(&drift);
+/// assert!(tau > 5.0 && se > 0.7 / (40f64).sqrt());
+/// ```
+pub fn standard_error(v: &[f64]) -> (f64, f64) {
+    let n = v.len();
+    if n < 2 {
+        return (f64::NAN, f64::NAN);
+    }
+    let (m, sd) = mean_std(v);
+    let var = sd * sd;
+    if var == 0.0 {
+        return (0.0, 1.0);
+    }
+    let mut tau = 1.0;
+    for k in 1..=(n / 4).max(1) {
+        let c = (0..n - k).map(|i| (v[i] - m) * (v[i + k] - m)).sum::<f64>() / ((n - k) as f64 * var);
+        if c <= 0.0 {
+            break;
+        }
+        tau += 2.0 * c;
+    }
+    ((var * tau / n as f64).sqrt(), tau)
+}
+
 /// Pearson correlation of two equally long series (NaN if undefined).
 pub fn correlation(a: &[f64], b: &[f64]) -> f64 {
     let (ma, sa) = mean_std(a);
@@ -90,6 +128,8 @@ pub fn summary<K: Kernel>(
     let absorbed: Vec<f64> = steady.iter().map(|r| r.absorbed_power_w).collect();
     let (dm, ds) = mean_std(&depth);
     let (am, asd) = mean_std(&absorbed);
+    let (dse, dtau) = standard_error(&depth);
+    let (ase, atau) = standard_error(&absorbed);
     let [len, wid, dep] = melt_pool_size_m(solver, top_z_m);
     let d = solver.diagnostics();
     let l = &state.ledger;
@@ -103,8 +143,18 @@ pub fn summary<K: Kernel>(
         "ray_tracing_calls": state.calls,
         "quasi_steady_start_s": quasi_steady_start_s,
         "quasi_steady_samples": steady.len(),
-        "capillary_depth_m": {"mean": nan_to_null(dm), "std": nan_to_null(ds)},
-        "absorbed_power_w": {"mean": nan_to_null(am), "std": nan_to_null(asd)},
+        "capillary_depth_m": {
+            "mean": nan_to_null(dm),
+            "std": nan_to_null(ds),
+            "standard_error": nan_to_null(dse),
+            "autocorrelation_samples": nan_to_null(dtau),
+        },
+        "absorbed_power_w": {
+            "mean": nan_to_null(am),
+            "std": nan_to_null(asd),
+            "standard_error": nan_to_null(ase),
+            "autocorrelation_samples": nan_to_null(atau),
+        },
         "depth_absorbed_correlation": nan_to_null(correlation(&depth, &absorbed)),
         "melt_pool_m": {"length": len, "width": wid, "depth": dep},
         "energy_ledger_j": {
