@@ -169,6 +169,31 @@ fn sweep_compares_scattering_variants() {
     assert!(csv.starts_with("variant,depth_mean_m,depth_std_m,depth_standard_error_m,"), "{csv}");
     assert!(csv.contains("\nN,") && csv.contains("\nS:1,") && csv.contains("\nV:3.5:0,"));
     assert!(out_dir.join("depth_error_bars.png").exists());
+    // Branching: every variant restarts from the N run's last checkpoint (10 us)
+    // and goes on to 20 us; the rows before the branch point are the trunk's.
+    let trunk = out_dir.join("N");
+    let branched = dir.join("branched");
+    let out = weld_app(&[
+        "sweep",
+        case.to_str().unwrap(),
+        "--scattering",
+        "S:1,V:3.5:0",
+        "--branch-from",
+        trunk.to_str().unwrap(),
+        "--end-time",
+        "20 us",
+        "--out",
+        branched.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let trunk_rows = std::fs::read_to_string(trunk.join("timeseries.csv")).unwrap();
+    for v in ["S_1", "V_3.5_0"] {
+        let rows = std::fs::read_to_string(branched.join(v).join("timeseries.csv")).unwrap();
+        assert!(rows.starts_with(&trunk_rows), "{v}: the trunk's rows come first");
+        assert_eq!(rows.lines().count(), 1 + 4, "{v}: calls at 0, 5, 10, 15 us");
+        assert!(branched.join(v).join("particles_00000.vtu").exists(), "{v}: the trunk's snapshots are linked");
+    }
     let bad = weld_app(&["sweep", case.to_str().unwrap(), "--scattering", "Q:1"]);
     assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("--scattering"));
 }

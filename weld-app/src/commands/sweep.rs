@@ -1,7 +1,10 @@
-//! `weld-app sweep CASE --scattering N,S:0.5,V:3.5:0 [--out DIR]`: runs a weld
-//! case once per scattering variant (in sequence; each run uses both cores),
-//! then writes `comparison.csv`, `comparison.md` and `depth_error_bars.png`
+//! `weld-app sweep CASE --scattering N,S:0.5,V:3.5:0 [--out DIR] [--branch-from RUN_DIR]`:
+//! runs a weld case once per scattering variant (in sequence; each run uses both
+//! cores), then writes `comparison.csv`, `comparison.md` and `depth_error_bars.png`
 //! (mean ± std of the capillary depth per variant, the paper's Figs. 7 and 10).
+//! With `--branch-from`, every variant restarts from the last checkpoint of an
+//! earlier run of the case (e.g. N to 1 ms) instead of from t = 0, so the shared
+//! spin-up is simulated once; only `[raytracing]` (and `--end-time`) differ.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -33,9 +36,40 @@ pub struct SweepArgs {
     /// Override the case's end time (e.g. "2 ms"), for shorter sweeps.
     #[arg(long)]
     pub end_time: Option<String>,
+    /// Start every variant from the last checkpoint in this output folder of an
+    /// earlier run of the same case (its `[raytracing]` may differ). Put the
+    /// case's `quasi_steady_start` after the checkpoint's time, or the shared rows
+    /// before it enter every variant's statistics.
+    #[arg(long)]
+    pub branch_from: Option<PathBuf>,
     /// No progress bars.
     #[arg(long)]
     pub quiet: bool,
+}
+
+/// Hard-links (or copies, where links fail) the trunk run's snapshot and
+/// capillary files into a variant's folder, so that its `particles.pvd` and
+/// `capillary.pvd`, which list the snapshots before the branch point too, open
+/// completely in ParaView.
+fn link_trunk_outputs(trunk: &std::path::Path, sub: &std::path::Path) -> Result<(), AppError> {
+    std::fs::create_dir_all(sub).map_err(|e| AppError::io(sub, e))?;
+    let entries = std::fs::read_dir(trunk).map_err(|e| AppError::io(trunk, e))?;
+    for entry in entries {
+        let entry = entry.map_err(|e| AppError::io(trunk, e))?;
+        let name = entry.file_name();
+        let Some(n) = name.to_str() else { continue };
+        if !(n.starts_with("particles_") || n.starts_with("capillary_")) {
+            continue;
+        }
+        let to = sub.join(n);
+        if to.exists() {
+            continue;
+        }
+        if std::fs::hard_link(entry.path(), &to).is_err() {
+            std::fs::copy(entry.path(), &to).map_err(|e| AppError::io(&to, e))?;
+        }
+    }
+    Ok(())
 }
 
 fn folder_name(v: &str) -> String {
@@ -67,8 +101,16 @@ pub fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), AppError> {
         }
         let sub = dir.join(folder_name(label));
         writeln!(out, "== variant {label} -> {}", sub.display()).map_err(|e| AppError::io("<stdout>", e))?;
-        let run_args =
-            RunArgs { case: args.case.clone(), out: Some(sub.clone()), restart: None, quiet: args.quiet, stop_after_steps: None };
+        if let Some(trunk) = &args.branch_from {
+            link_trunk_outputs(trunk, &sub)?;
+        }
+        let run_args = RunArgs {
+            case: args.case.clone(),
+            out: Some(sub.clone()),
+            restart: args.branch_from.clone(),
+            quiet: args.quiet,
+            stop_after_steps: None,
+        };
         let result = match case.kernel {
             KernelChoice::CubicSpline => run_with(&case, CubicSpline, &run_args, out),
             KernelChoice::WendlandC2 => run_with(&case, WendlandC2, &run_args, out),
