@@ -71,7 +71,13 @@ impl Domain {
     /// ```
     #[inline]
     pub fn near_periodic_face(&self, x: &Vector3<f64>, margin_m: f64) -> bool {
-        (0..3).any(|a| self.periodic[a] && (x[a] - self.min_m[a] <= margin_m || self.max_m[a] - x[a] <= margin_m))
+        self.near_axes(x, margin_m).iter().any(|&n| n)
+    }
+
+    /// Per axis: periodic, and `x` within `margin_m` of one of its faces.
+    #[inline]
+    fn near_axes(&self, x: &Vector3<f64>, margin_m: f64) -> [bool; 3] {
+        [0, 1, 2].map(|a| self.periodic[a] && (x[a] - self.min_m[a] <= margin_m || self.max_m[a] - x[a] <= margin_m))
     }
 
     /// The minimum image for the separations `x − x_j` of a particle at `x` from its
@@ -98,10 +104,7 @@ impl Domain {
     /// ```
     #[inline]
     pub fn near_image(&self, x: &Vector3<f64>, margin_m: f64) -> Option<NearImage> {
-        let mut near = [false; 3];
-        for (a, n) in near.iter_mut().enumerate() {
-            *n = self.periodic[a] && (x[a] - self.min_m[a] <= margin_m || self.max_m[a] - x[a] <= margin_m);
-        }
+        let near = self.near_axes(x, margin_m);
         if !near.iter().any(|&n| n) {
             return None;
         }
@@ -187,19 +190,14 @@ impl Separation for NearImage {
     }
 }
 
+/// The plain difference where there is no image (loops not instantiated per case).
 impl Separation for Option<NearImage> {
     #[inline(always)]
     fn apply(&self, d: Vector3<f64>) -> Vector3<f64> {
-        apply_image(*self, d)
-    }
-}
-
-/// Applies an optional [`NearImage`]: the plain difference where there is none.
-#[inline(always)]
-pub(crate) fn apply_image(image: Option<NearImage>, d: Vector3<f64>) -> Vector3<f64> {
-    match image {
-        Some(w) => w.apply(d),
-        None => d,
+        match self {
+            Some(w) => w.apply(d),
+            None => d,
+        }
     }
 }
 

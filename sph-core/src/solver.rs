@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::config::{DensityDiffusion, PressureGradient, SolverConfig};
-use crate::domain::{NearImage, PlainDifference, Separation, apply_image};
+use crate::domain::{NearImage, PlainDifference, Separation};
 use crate::geometry::{Shape, ShapeOp, lattice_points};
 use crate::gray2001_elastic_solid::{ElasticModuli, artificial_stress, deviatoric_stress_rate};
 use crate::kernel::{Kernel, KernelAt};
@@ -363,7 +363,7 @@ fn wall_temperature_sums<K: Kernel, KA: Fn(usize) -> KernelAt>(
             continue;
         }
         let d = p.position[w] - p.position[f];
-        let r = apply_image(wrap, d);
+        let r = wrap.apply(d);
         let ka = ka_of(f);
         let rn = r.norm();
         if rn < ka.support_m {
@@ -394,7 +394,7 @@ fn wall_sums<K: Kernel, KA: Fn(usize) -> KernelAt>(
             continue;
         }
         let d = p.position[w] - p.position[f];
-        let r = apply_image(wrap, d);
+        let r = wrap.apply(d);
         let ka = ka_of(f);
         let rn = r.norm();
         if rn >= ka.support_m {
@@ -1318,7 +1318,10 @@ impl<K: Kernel> Solver<K> {
         let p = &self.particles;
         let nb = &self.neighbours;
         let Workspace { drho, rho0, pair_f, vol, rho_ratio, .. } = &mut self.ws;
-        rho_ratio.par_iter_mut().zip(p.density.par_iter()).zip(rho0.par_iter()).for_each(|((q, &rho), &rho0)| *q = rho / rho0);
+        if !matches!(cfg.density_diffusion, DensityDiffusion::None) {
+            // Read only by the diffusion term.
+            rho_ratio.par_iter_mut().zip(p.density.par_iter()).zip(rho0.par_iter()).for_each(|((q, &rho), &rho0)| *q = rho / rho0);
+        }
         let (rho0, pair_f, vol, rho_ratio) = (&*rho0, &*pair_f, &*vol, &rho_ratio[..p.len()]);
         let g = cfg.gravity_m_s2;
         let periodic = cfg.domain.any_periodic();
@@ -1341,7 +1344,7 @@ impl<K: Kernel> Solver<K> {
             let (rho_i, hi, rho0_i) = (p.density[i], p.smoothing_length[i], rho0[i]);
             let slot = &mats[p.material[i] as usize];
             let (c0, gamma) = (slot.eos.sound_speed_m_s, slot.eos.gamma);
-            let b_i = rho0[i] * c0 * c0 / gamma;
+            let b_i = rho0_i * c0 * c0 / gamma;
             // (ρ_i/ρ₀)^γ = 1 + p_i/B.
             let ratio_gamma = if fourtakas { (rho_i / rho0[i]).powf(gamma) } else { 0.0 };
             let root = if fourtakas { FourtakasRoot::new(ratio_gamma, rho0[i], b_i, gamma) } else { FourtakasRoot::default() };
@@ -1434,7 +1437,7 @@ impl<K: Kernel> Solver<K> {
                 }
                 let j = j as usize;
                 let dij = xi - position[j];
-                let r = apply_image(wrap, dij);
+                let r = wrap.apply(dij);
                 let vj = if flags[j].has(ParticleFlags::WALL) { ghost_v[j] } else { velocity[j] };
                 let grad_v = r * (fgrad * vol[j]);
                 l += (vj - vi) * grad_v.transpose();
