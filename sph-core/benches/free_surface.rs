@@ -53,9 +53,12 @@ fn melt_block(free_surface: bool) -> Solver<WendlandC2> {
 /// `valgrind --tool=callgrind '--toggle-collect=free_surface::measured_steps' target/release/deps/free_surface-HASH --bench`
 /// (Ir of `measured_steps` / N = instructions per step). It prints a checksum of
 /// the final state, so that an optimisation can be checked to be bit-identical.
+/// With `FREE_SURFACE_BENCH_REBUILDS=K` it instead rebuilds the neighbour lists K
+/// times on the state after the warm-up steps (`measured_rebuilds`) and prints a
+/// checksum of the lists.
 fn fixed_steps() -> bool {
     let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<usize>().ok());
-    let Some(steps) = env("FREE_SURFACE_BENCH_STEPS") else {
+    let Some(steps) = env("FREE_SURFACE_BENCH_STEPS").or(env("FREE_SURFACE_BENCH_REBUILDS")) else {
         return false;
     };
     let terms = env("FREE_SURFACE_BENCH_TERMS").is_none_or(|v| v == 1);
@@ -63,6 +66,28 @@ fn fixed_steps() -> bool {
     let threads = env("FREE_SURFACE_BENCH_THREADS").unwrap_or(1);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     let mut s = melt_block(terms);
+    if let Some(builds) = env("FREE_SURFACE_BENCH_REBUILDS") {
+        // List builds alone, on the positions after the warm-up steps.
+        pool.install(|| {
+            for _ in 0..warmup {
+                s.step().unwrap();
+            }
+        });
+        let mut ns = s.neighbours().clone();
+        let (domain, kappa) = (s.config().domain.clone(), sph_core::Kernel::support_factor(s.kernel()));
+        let t0 = std::time::Instant::now();
+        pool.install(|| measured_rebuilds(&mut ns, &domain, s.particles(), kappa, builds));
+        let sum = (0..s.particles().len())
+            .flat_map(|i| ns.of(i).iter().copied())
+            .fold(0xcbf2_9ce4_8422_2325u64, |h, j| (h ^ j as u64).wrapping_mul(0x0000_0100_0000_01b3));
+        println!(
+            "{threads} thread(s): {:.4} s per list build, {builds} builds after {warmup} steps, {} particles, {} entries, list checksum {sum:016x}",
+            t0.elapsed().as_secs_f64() / builds as f64,
+            s.particles().len(),
+            ns.entries()
+        );
+        return true;
+    }
     let (t_nb0, t0) = pool.install(|| {
         for _ in 0..warmup {
             s.step().unwrap();
@@ -94,6 +119,14 @@ fn state_checksum(s: &Solver<WendlandC2>) -> u64 {
         .chain(p.velocity.iter())
         .flat_map(|v| v.iter().copied())
         .fold(0xcbf2_9ce4_8422_2325u64, |h, x| (h ^ x.to_bits()).wrapping_mul(0x0000_0100_0000_01b3))
+}
+
+#[inline(never)]
+fn measured_rebuilds(ns: &mut sph_core::NeighbourSearch, domain: &Domain, p: &sph_core::Particles, kappa: f64, builds: usize) {
+    for _ in 0..builds {
+        ns.invalidate();
+        ns.update_for_particles(domain, p, kappa);
+    }
 }
 
 #[inline(never)]

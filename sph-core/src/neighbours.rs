@@ -1,7 +1,13 @@
 //! Cell-linked-list neighbour search with a Verlet skin.
 //!
-//! Particles are binned into cubic cells of edge ≥ r_c + skin and sorted by cell
-//! with a counting sort (no hash map). Each particle's list holds every other
+//! Particles are binned into cubic cells of edge ≥ (r_c + skin)/2 and sorted by
+//! cell with a counting sort (no hash map); their positions are copied in that
+//! order, so that a row of cells is one contiguous slice. A particle's candidates
+//! are the rows of the 5 × 5 × 5 block of cells around its own, each trimmed to the
+//! x-cells a sphere of radius r_c + skin around it can reach (a third fewer
+//! candidates than the whole block); a row wrapped across a periodic face carries
+//! its image shift, so no candidate needs a minimum-image test (except in boxes of
+//! at most six cells along a periodic axis). Each particle's list holds every other
 //! particle within r_c + skin (minimum image on periodic axes; with per-particle
 //! smoothing lengths r_c = κ(h_i + h_j)/2; with [`NeighbourSearch::update_for_particles`]
 //! the lists of wall particles hold only non-wall particles), sorted by index
@@ -32,6 +38,7 @@ pub struct NeighbourSearch {
     cell_of: Vec<u32>,
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
+    sorted_position: Vec<Vector3<f64>>,
     cursor: Vec<u32>,
     lists: Vec<Vec<u32>>,
     offsets: Vec<usize>,
@@ -275,9 +282,12 @@ impl NeighbourSearch {
                 *slot += 1;
             }
         }
+        // The positions in cell order: a run of cells is one contiguous slice.
+        self.sorted_position.clear();
+        self.sorted_position.extend(self.sorted.iter().map(|&j| positions[j as usize]));
         let reach2 = reach * reach;
         let skin = self.skin_m;
-        let (cell_start, sorted) = (&self.cell_start, &self.sorted);
+        let (cell_start, sorted, sorted_position) = (&self.cell_start, &self.sorted, &self.sorted_position);
         let periodic = domain.periodic;
         // The pair test r² < r_ij² with r_ij = κ (h_i + h_j)/2 + skin, or a constant
         // r_ij² when every particle has the same h (the same value, bit for bit).
@@ -292,82 +302,131 @@ impl NeighbourSearch {
             },
         };
         // With more than 2 (sub + 1) cells along every periodic axis, a candidate in
-        // an unwrapped cell is closer than (sub + 1) cells < L/2 along it, so its
-        // minimum image is the plain difference (bit for bit); only particles whose
-        // block of cells wraps need it.
+        // an unwrapped cell is closer than (sub + 1) cells < L/2 along it, and one in
+        // a wrapped cell is closest as the image one box length across: each run of
+        // cells carries that image shift. With fewer cells every candidate takes the
+        // minimum image instead.
         let few_cells = (0..dim).any(|a| periodic[a] && nc[a] <= 2 * (sub + 1));
         // Rows or cells repeat only with fewer than 2 sub + 1 cells along a periodic
         // axis (then sub = 1): repeated runs are dropped.
         let dedupe = (0..dim).any(|a| periodic[a] && nc[a] < 2 * sub + 1);
+        let box_length = domain.max_m - domain.min_m;
+        // Rows of cells are trimmed to the x-cells a sphere of the reach around x_i
+        // can touch (a third fewer candidates than the whole block in 3D), with a
+        // slack for round-off in the cell geometry; not with few periodic cells
+        // (there every candidate takes the minimum image over the whole block).
+        let trim = !few_cells;
+        let scale = lo.abs().max().max(hi.abs().max()).max(box_length.abs().max());
+        let trim_reach = reach * (1.0 + 1e-9) + 1e-12 * scale;
+        let trim_reach2 = trim_reach * trim_reach;
         let reach_cells = sub as i64;
         self.lists.par_iter_mut().enumerate().for_each(|(i, list)| {
             list.clear();
             let xi = positions[i];
             let wall_i = flags.is_some_and(|f| f[i].has(ParticleFlags::WALL));
             let c = cell_coord(&xi);
-            // The block of cells as runs of consecutive cells (first, last): one run
-            // per row of an unwrapped x-range, single cells where it wraps.
-            let mut runs = [(0usize, 0usize); 125];
+            // The block of cells as runs of consecutive cells (first, last, image
+            // shift per axis in box lengths): one run per row of an unwrapped
+            // x-range, single cells where it wraps.
+            let mut runs = [(0u32, 0u32, [0i8; 3]); 125];
             let mut n_runs = 0;
-            let mut wrapped = few_cells;
-            // Cell index along axis a at offset d, whether it wrapped; None: outside.
-            let along = |a: usize, d: i64| -> Option<(usize, bool)> {
+            // Cell index along axis a at offset d and the image shift of a
+            // candidate there (+1: x_i + L sees it); None: outside.
+            let along = |a: usize, d: i64| -> Option<(usize, i8)> {
                 let (k, m) = (c[a] as i64 + d, nc[a] as i64);
                 if (0..m).contains(&k) {
-                    Some((k as usize, false))
+                    Some((k as usize, 0))
                 } else if periodic[a] {
-                    Some((k.rem_euclid(m) as usize, true))
+                    Some((k.rem_euclid(m) as usize, if k < 0 { 1 } else { -1 }))
                 } else {
                     None
                 }
             };
             let range = |a: usize| -> i64 { if nc[a] == 1 { 0 } else { reach_cells } };
             let (rx, ry, rz) = (range(0), range(1), range(2));
-            let mut push = |run: (usize, usize)| {
-                if !(dedupe && runs[..n_runs].contains(&run)) {
+            let mut push = |run: (u32, u32, [i8; 3])| {
+                if !(dedupe && runs[..n_runs].iter().any(|r| (r.0, r.1) == (run.0, run.1))) {
                     runs[n_runs] = run;
                     n_runs += 1;
                 }
             };
+            // Distance from x_i to the slab of (unwrapped) cell k along axis a; the
+            // outer cells of a non-periodic axis extend to infinity.
+            let gap = |a: usize, k: i64| -> f64 {
+                if nc[a] == 1 {
+                    return 0.0;
+                }
+                let lower = if !periodic[a] && k <= 0 { f64::NEG_INFINITY } else { origin[a] + k as f64 * cs[a] };
+                let upper = if !periodic[a] && k >= nc[a] as i64 - 1 { f64::INFINITY } else { origin[a] + (k + 1) as f64 * cs[a] };
+                (lower - xi[a]).max(xi[a] - upper).max(0.0)
+            };
+            let c0 = c[0] as i64;
             for dz in -rz..=rz {
                 let Some((cz, wz)) = along(2, dz) else { continue };
+                let gz = if trim { gap(2, c[2] as i64 + dz) } else { 0.0 };
                 for dy in -ry..=ry {
                     let Some((cy, wy)) = along(1, dy) else { continue };
-                    wrapped |= wz || wy;
-                    let row = (cz * nc[1] + cy) * nc[0];
-                    let (x0, x1) = (c[0] as i64 - rx, c[0] as i64 + rx);
-                    if x0 >= 0 && x1 < nc[0] as i64 {
-                        push((row + x0 as usize, row + x1 as usize));
+                    // The x-cells this row's candidates within reach can lie in.
+                    let (x0, x1) = if trim && nc[0] > 1 {
+                        let gy = gap(1, c[1] as i64 + dy);
+                        let w2 = trim_reach2 - gy * gy - gz * gz;
+                        if w2 < 0.0 {
+                            continue;
+                        }
+                        let w = w2.sqrt();
+                        let k0 = floor_cell((xi[0] - w - origin[0]) / cs[0]);
+                        let k1 = floor_cell((xi[0] + w - origin[0]) / cs[0]);
+                        (k0.max(c0 - rx), k1.min(c0 + rx))
                     } else {
-                        for dx in -rx..=rx {
+                        if trim && gap(1, c[1] as i64 + dy).powi(2) + gz * gz > trim_reach2 {
+                            continue;
+                        }
+                        (c0 - rx, c0 + rx)
+                    };
+                    let row = (cz * nc[1] + cy) * nc[0];
+                    if x0 >= 0 && x1 < nc[0] as i64 {
+                        if x0 <= x1 {
+                            push(((row + x0 as usize) as u32, (row + x1 as usize) as u32, [0, wy, wz]));
+                        }
+                    } else {
+                        for dx in x0 - c0..=x1 - c0 {
                             if let Some((cx, wx)) = along(0, dx) {
-                                wrapped |= wx;
-                                push((row + cx, row + cx));
+                                push(((row + cx) as u32, (row + cx) as u32, [wx, wy, wz]));
                             }
                         }
                     }
                 }
             }
-            for &(first, last) in &runs[..n_runs] {
-                let run = &sorted[cell_start[first] as usize..cell_start[last + 1] as usize];
+            for &(first, last, shift) in &runs[..n_runs] {
+                let span = cell_start[first as usize] as usize..cell_start[last as usize + 1] as usize;
+                let (run, run_position) = (&sorted[span.clone()], &sorted_position[span]);
                 let skip = |ju: usize| ju == i || (wall_i && flags.is_some_and(|f| f[ju].has(ParticleFlags::WALL)));
-                match (radius, wrapped) {
+                // x_i moved by the run's image shift (none when every candidate
+                // takes the minimum image).
+                let mut xs = xi;
+                if !few_cells {
+                    for a in 0..3 {
+                        if shift[a] != 0 {
+                            xs[a] += f64::from(shift[a]) * box_length[a];
+                        }
+                    }
+                }
+                match (radius, few_cells) {
                     (PairRadius::Constant(rij2), false) => {
-                        for &j in run {
-                            let ju = j as usize;
-                            if (xi - positions[ju]).norm_squared() < rij2 && !skip(ju) {
+                        for (&j, xj) in run.iter().zip(run_position) {
+                            if (xs - xj).norm_squared() < rij2 && !skip(j as usize) {
                                 list.push(j);
                             }
                         }
                     }
                     _ => {
-                        for &j in run {
+                        for (&j, xj) in run.iter().zip(run_position) {
                             let ju = j as usize;
                             if skip(ju) {
                                 continue;
                             }
-                            let d = xi - positions[ju];
-                            let r2 = if wrapped { domain.min_image(d) } else { d }.norm_squared();
+                            let d = xs - xj;
+                            let r2 = if few_cells { domain.min_image(d) } else { d }.norm_squared();
                             let keep = match radius {
                                 PairRadius::Constant(rij2) => r2 < rij2,
                                 PairRadius::MeanH(hs, kappa) => {
@@ -382,7 +441,7 @@ impl NeighbourSearch {
                     }
                 }
             }
-            list.sort_unstable();
+            sort_nearly_sorted(list);
         });
         let mut total = 0;
         self.offsets.extend(self.lists.iter().map(|l| {
@@ -402,6 +461,43 @@ impl NeighbourSearch {
 enum PairRadius<'a> {
     Constant(f64),
     MeanH(&'a [f64], f64),
+}
+
+/// ⌊v⌋ for v ≥ −16 without a libm call (baseline x86-64 has no rounding
+/// instruction), to within the round-off of v + 16 (a few 1e-15, covered by the
+/// trimming slack); values below −16 give −16, below every cell range.
+#[inline]
+fn floor_cell(v: f64) -> i64 {
+    (v.max(-16.0) + 16.0) as i64 - 16
+}
+
+/// Sorts `list` ascending: insertion sort, which is linear for the nearly sorted
+/// lists of a particle set still close to its generation order (the cells are
+/// visited in the order of a lattice's indices), switching to the stable sort
+/// (which merges the few long runs such lists have, e.g. a block generated
+/// after another, or cells wrapped across a periodic face) once it has moved
+/// more than four entries per element.
+fn sort_nearly_sorted(list: &mut [u32]) {
+    let budget = 4 * list.len();
+    let mut moves = 0;
+    for k in 1..list.len() {
+        let v = list[k];
+        if list[k - 1] <= v {
+            continue;
+        }
+        list[k] = list[k - 1];
+        let mut m = k - 1;
+        while m > 0 && list[m - 1] > v {
+            list[m] = list[m - 1];
+            m -= 1;
+        }
+        list[m] = v;
+        moves += k - m;
+        if moves > budget {
+            list.sort();
+            return;
+        }
+    }
 }
 
 /// The two largest of (`top.0` ≥ `top.1`) and `v`.
@@ -456,6 +552,70 @@ mod tests {
                 for i in 0..x.len() {
                     assert_eq!(ns.of(i), &b[i][..], "uniform h: particle {i}, periodic {periodic:?}, lz {lz}");
                 }
+            }
+        }
+    }
+
+    #[test]
+    #[allow(clippy::needless_range_loop)]
+    fn trimmed_rows_match_brute_force_on_lattices_and_in_2d() {
+        // A jittered lattice (candidates on and near cell faces) in 3D, periodic on
+        // x only, and random points in a periodic 2D box: the trimmed rows and the
+        // per-run image shifts keep exactly the brute-force pairs.
+        let mut s = 987u64;
+        let mut rnd = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let x: Vec<Vector3<f64>> = (0..12 * 10 * 8)
+            .map(|k| {
+                let (a, b, c) = ((k % 12) as f64, ((k / 12) % 10) as f64, (k / 120) as f64);
+                Vector3::new(0.1 * a, 0.1 * b, 0.1 * c) + Vector3::new(rnd(), rnd(), rnd()) * 1e-3 * rnd().round()
+            })
+            .collect();
+        let domain =
+            Domain { dim: Dimension::Three, min_m: Vector3::zeros(), max_m: Vector3::new(1.2, 1.0, 0.8), periodic: [true, false, false] };
+        for r in [0.1, 0.2, 0.26] {
+            let mut ns = NeighbourSearch::new(0.0);
+            ns.update(&domain, &x, r);
+            let b = brute(&domain, &x, r);
+            for i in 0..x.len() {
+                assert_eq!(ns.of(i), &b[i][..], "lattice: particle {i}, r {r}");
+            }
+        }
+        let domain =
+            Domain { dim: Dimension::Two, min_m: Vector3::zeros(), max_m: Vector3::new(1.0, 0.7, 0.0), periodic: [true, true, false] };
+        let x: Vec<Vector3<f64>> = (0..700).map(|_| Vector3::new(rnd(), 0.7 * rnd(), 0.0)).collect();
+        let mut ns = NeighbourSearch::new(0.0);
+        ns.update(&domain, &x, 0.07);
+        let b = brute(&domain, &x, 0.07);
+        for i in 0..x.len() {
+            assert_eq!(ns.of(i), &b[i][..], "2D periodic: particle {i}");
+        }
+    }
+
+    #[test]
+    fn nearly_sorted_lists_are_sorted_exactly() {
+        let mut s = 5u64;
+        let mut rnd = |m: u64| {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 33) % m
+        };
+        for n in [0, 1, 2, 17, 90, 300] {
+            // Sorted with local swaps, two sorted blocks reversed, and random.
+            let mut a: Vec<u32> = (0..n as u32).collect();
+            for k in 1..n {
+                if rnd(3) == 0 {
+                    a.swap(k - 1, k);
+                }
+            }
+            let mut b: Vec<u32> = (n as u32 / 2..n as u32).chain(0..n as u32 / 2).collect();
+            let mut c: Vec<u32> = (0..n).map(|_| rnd(1000) as u32).collect();
+            for v in [&mut a, &mut b, &mut c] {
+                let mut expect = v.clone();
+                expect.sort_unstable();
+                sort_nearly_sorted(v);
+                assert_eq!(*v, expect, "n {n}");
             }
         }
     }

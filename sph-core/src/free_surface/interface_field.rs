@@ -85,6 +85,7 @@ use nalgebra::{Matrix2, Matrix3, Vector3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::domain::{NearImage, Separation};
 use crate::kernel::{Dimension, Kernel, KernelAt};
 use crate::particles::ParticleFlags;
 use crate::source::StepContext;
@@ -142,16 +143,16 @@ fn shepard_mean_colour<K: Kernel>(ctx: &StepContext<'_, K>, colour: &[Vector3<f6
     let xi = p.position[i];
     // With the solver's pair factors: list entries outside the kernel support
     // (NaN factor at r > 0, where W = 0) are skipped, and the minimum image is
-    // taken only near a periodic face (as in `for_each_pair`): the same sums.
+    // taken only near a periodic face (`listed_image`, as in `for_each_pair`): the
+    // same sums.
     let factors = ctx.pair_gradient_factors.map(|f| &f[nb.offset(i)..nb.offset(i + 1)]);
-    let wrap = factors.is_none() || ctx.domain.near_periodic_face(&xi, nb.wrap_margin_m());
+    let near = listed_image(ctx, i);
     for (k, &j) in nb.of(i).iter().enumerate() {
         let j = j as usize;
         if p.flags[j].has(ParticleFlags::WALL) {
             continue;
         }
-        let d = xi - p.position[j];
-        let r2 = if wrap { ctx.domain.min_image(d) } else { d }.norm_squared();
+        let r2 = near.apply(xi - p.position[j]).norm_squared();
         if factors.is_some_and(|f| f[k].is_nan()) && r2 > 0.0 {
             continue;
         }
@@ -385,6 +386,17 @@ pub(super) fn pair<K: Kernel>(ctx: &StepContext<'_, K>, ka: &KernelAt, i: usize,
     Some((r, KernelAt::new(ctx.kernel, h, ctx.dim()).gradient_factor(ctx.kernel, r2.sqrt())))
 }
 
+/// The minimum image for particle i's separations from its listed neighbours:
+/// in a solver step ([`StepContext::pair_gradient_factors`] given: the lists are
+/// those of the current positions) [`Domain::near_image`](crate::Domain::near_image)
+/// with the lists' wrap margin, bit for bit `min_image` with per-axis work only near
+/// a periodic face; else every periodic axis (`min_image` itself).
+#[inline]
+fn listed_image<K: Kernel>(ctx: &StepContext<'_, K>, i: usize) -> Option<NearImage> {
+    let margin_m = if ctx.pair_gradient_factors.is_some() { ctx.neighbours.wrap_margin_m() } else { f64::INFINITY };
+    ctx.domain.near_image(&ctx.particles.position[i], margin_m)
+}
+
 /// Calls `f(j, r_ij, F_ij)` for every neighbour j of i inside the kernel support,
 /// in list order, with the same r_ij and F_ij as [`pair`]: from the solver's
 /// per-pair factors when the context carries them (no kernel evaluation; the
@@ -398,10 +410,10 @@ pub(super) fn for_each_pair<K: Kernel>(ctx: &StepContext<'_, K>, ka: &KernelAt, 
             let x = &ctx.particles.position[..];
             let xi = x[i];
             let (list, factors) = (nb.of(i), &factors[nb.offset(i)..nb.offset(i + 1)]);
-            if ctx.domain.near_periodic_face(&xi, nb.wrap_margin_m()) {
+            if let Some(near) = ctx.domain.near_image(&xi, nb.wrap_margin_m()) {
                 for (&j, &fg) in list.iter().zip(factors) {
                     if !fg.is_nan() {
-                        f(j as usize, ctx.domain.min_image(xi - x[j as usize]), fg);
+                        f(j as usize, near.apply(xi - x[j as usize]), fg);
                     }
                 }
             } else {
@@ -632,10 +644,11 @@ impl InterfaceField {
             let ka = KernelAt::new(ctx.kernel, hi, dim);
             let w0 = bulk[i] * w_pair(&ka, ctx.kernel, 0.0, hi, dim);
             let (mut mb, mut wb) = (moment[i] * w0, w0);
+            let near = listed_image(ctx, i);
             for &j in ctx.neighbours.of(i) {
                 let j = j as usize;
                 if bulk[j] > 0.0 && !p.flags[j].has(ParticleFlags::WALL) {
-                    let r = ctx.domain.min_image(p.position[i] - p.position[j]).norm();
+                    let r = near.apply(p.position[i] - p.position[j]).norm();
                     let w = w_pair(&ka, ctx.kernel, r, 0.5 * (hi + p.smoothing_length[j]), dim);
                     mb += moment[j] * w;
                     wb += w;
@@ -668,10 +681,11 @@ impl InterfaceField {
             // neighbours (a smooth field over the bulk 2–4 layers down).
             let (mut mb, mut wb) =
                 (bulk_sum[i].0 * w_pair(&ka, ctx.kernel, 0.0, hi, dim), bulk_sum[i].1 * w_pair(&ka, ctx.kernel, 0.0, hi, dim));
+            let near = listed_image(ctx, i);
             for &j in ctx.neighbours.of(i) {
                 let j = j as usize;
                 if !p.flags[j].has(ParticleFlags::WALL) && bulk_sum[j].1 > 0.0 {
-                    let r = ctx.domain.min_image(p.position[i] - p.position[j]).norm();
+                    let r = near.apply(p.position[i] - p.position[j]).norm();
                     let w = w_pair(&ka, ctx.kernel, r, 0.5 * (hi + p.smoothing_length[j]), dim);
                     mb += bulk_sum[j].0 * w;
                     wb += bulk_sum[j].1 * w;
@@ -758,12 +772,13 @@ impl InterfaceField {
                 let own = raw[i] != 0.0;
                 let w0 = if own { w_pair(&ka, ctx.kernel, 0.0, hi, dim) * delta[i] * p.mass[i] / p.density[i] } else { 0.0 };
                 let (mut num, mut den) = (raw[i] * w0, w0);
+                let near = listed_image(ctx, i);
                 for &j in ctx.neighbours.of(i) {
                     let j = j as usize;
                     if normal[j] == Vector3::zeros() || raw[j] == 0.0 || p.flags[j].has(ParticleFlags::WALL) {
                         continue;
                     }
-                    let r = ctx.domain.min_image(p.position[i] - p.position[j]).norm();
+                    let r = near.apply(p.position[i] - p.position[j]).norm();
                     let w = w_pair(&ka, ctx.kernel, r, 0.5 * (hi + p.smoothing_length[j]), dim) * delta[j] * p.mass[j] / p.density[j];
                     num += raw[j] * w;
                     den += w;
