@@ -1,14 +1,19 @@
-//! Bit-exact checkpoints: the particle state and the clock in a small binary
-//! format (little-endian f64 bit patterns, so a restart reproduces the
-//! uninterrupted run bit for bit: the neighbour lists are index-sorted, so their
-//! rebuild time does not change any sum).
+//! Bit-exact checkpoints: the particle state, the clock and the positions the
+//! neighbour lists were last built from, in a small binary format (little-endian
+//! f64 bit patterns), so that a restart reproduces the uninterrupted run bit for
+//! bit: the lists are rebuilt from those positions, in the same order, and the
+//! next rebuild comes at the same step.
 //!
-//! Layout: `b"KHSPHCK2"`, u64 step, f64 time_s, f64 heat_input_j, u64 next_id,
+//! Layout: `b"KHSPHCK3"`, u64 step, f64 time_s, f64 heat_input_j, u64 next_id,
 //! u64 n, then per particle: id u64, position 3×f64, velocity 3×f64, mass,
 //! density, pressure, enthalpy (f64), material u16, smoothing length f64, flags u8,
-//! deviatoric stress 6×f64 (xx, yy, zz, xy, xz, yz; the elastic solid).
-//! Temperature, liquid fraction and phase are recomputed from h. Version-1
-//! files (`b"KHSPHCK1"`, without the stress) are still read, with S = 0.
+//! deviatoric stress 6×f64 (xx, yy, zz, xy, xz, yz; the elastic solid); then u64 m
+//! (n when the lists are current, 0 when they are to be rebuilt on the next step)
+//! and m list-build positions 3×f64.
+//! Temperature, liquid fraction and phase are recomputed from h. Older files are
+//! still read (lists rebuilt from the restored positions: the restart then agrees
+//! to round-off, not bit for bit): `b"KHSPHCK2"` (no list positions) and
+//! `b"KHSPHCK1"` (no stress either, S = 0).
 //!
 //! ```
 //! use sph_core::checkpoint::{read_checkpoint, write_checkpoint};
@@ -42,7 +47,9 @@ use crate::particles::{ParticleFlags, ParticleInit, Particles};
 use crate::solver::Solver;
 use crate::symmetric_tensor::SymmetricTensor3;
 
-const MAGIC: &[u8; 8] = b"KHSPHCK2";
+const MAGIC: &[u8; 8] = b"KHSPHCK3";
+/// The format before the list-build positions.
+const MAGIC_V2: &[u8; 8] = b"KHSPHCK2";
 /// The format before the deviatoric stress.
 const MAGIC_V1: &[u8; 8] = b"KHSPHCK1";
 
@@ -55,6 +62,14 @@ pub enum CheckpointError {
     /// Not a checkpoint of this format.
     #[error("not a Keyhole SPH checkpoint (bad magic bytes)")]
     BadMagic,
+    /// The list-build positions do not match the particle count.
+    #[error("checkpoint holds {found} neighbour-list positions for {particles} particles (expected 0 or {particles})")]
+    ListPositions {
+        /// Positions stored.
+        found: u64,
+        /// Particles stored.
+        particles: usize,
+    },
     /// A particle refers to a material the solver does not have.
     #[error("checkpoint particle {id} uses material {material}, but the case defines only {available} materials")]
     Material {
@@ -111,6 +126,14 @@ pub fn write_checkpoint<K: Kernel>(solver: &Solver<K>, w: &mut impl Write) -> io
             f(w, c)?;
         }
     }
+    let nb = solver.neighbours();
+    let reference = if nb.is_valid_for(p.len()) { nb.reference_positions() } else { &[] };
+    u(w, reference.len() as u64)?;
+    for x in reference {
+        for c in x.iter() {
+            f(w, *c)?;
+        }
+    }
     Ok(())
 }
 
@@ -119,9 +142,10 @@ pub fn write_checkpoint<K: Kernel>(solver: &Solver<K>, w: &mut impl Write) -> io
 pub fn read_checkpoint<K: Kernel>(solver: &mut Solver<K>, r: &mut impl Read) -> Result<(), CheckpointError> {
     let mut magic = [0u8; 8];
     r.read_exact(&mut magic)?;
-    let with_stress = match &magic {
-        m if m == MAGIC => true,
-        m if m == MAGIC_V1 => false,
+    let (with_stress, with_lists) = match &magic {
+        m if m == MAGIC => (true, true),
+        m if m == MAGIC_V2 => (true, false),
+        m if m == MAGIC_V1 => (false, false),
         _ => return Err(CheckpointError::BadMagic),
     };
     let step = ru(r)?;
@@ -169,10 +193,25 @@ pub fn read_checkpoint<K: Kernel>(solver: &mut Solver<K>, r: &mut impl Read) -> 
     if with_stress {
         p.deviatoric_stress = stresses;
     }
+    let mut reference = Vec::new();
+    if with_lists {
+        let m = ru(r)?;
+        if m != 0 && m != n as u64 {
+            return Err(CheckpointError::ListPositions { found: m, particles: n });
+        }
+        reference.reserve(m as usize);
+        for _ in 0..m {
+            reference.push(rv(r)?);
+        }
+    }
     *solver.particles_mut() = p;
     solver.update_thermodynamics();
     // Wall pressures are extrapolated each step; restore the stored values anyway.
     solver.particles_mut().pressure.copy_from_slice(&pressures);
+    // Last: `particles_mut` invalidates the lists.
+    if !reference.is_empty() {
+        solver.restore_neighbour_lists(&reference);
+    }
     solver.set_clock(time_s, step, heat_input_j);
     Ok(())
 }

@@ -10,9 +10,14 @@
 //! at most six cells along a periodic axis). Each particle's list holds every other
 //! particle within r_c + skin (minimum image on periodic axes; with per-particle
 //! smoothing lengths r_c = κ(h_i + h_j)/2; with [`NeighbourSearch::update_for_particles`]
-//! the lists of wall particles hold only non-wall particles), sorted by index
-//! so that sums run in the same order whenever the lists are rebuilt (restarts
-//! are bit-identical). Lists are rebuilt when the two largest displacements
+//! the lists of wall particles hold only non-wall particles), in the order the
+//! cells and rows are visited: a function of the positions at the build alone
+//! (not of the thread count), which checkpoints save
+//! ([`reference_positions`](NeighbourSearch::reference_positions),
+//! [`restore_for_particles`](NeighbourSearch::restore_for_particles)) so that a
+//! restart sums in the uninterrupted run's order. (Sorting each list by index
+//! instead cost a quarter of a build and made the pair passes no faster: the
+//! same cache lines, D1 misses within 2 %.) Lists are rebuilt when the two largest displacements
 //! since the last build sum to more than the skin: a pair's separation changes by
 //! at most the sum of its two displacements, so until then no unlisted pair can
 //! have come within the cutoff (this lets a few fast particles, e.g. at a free
@@ -84,8 +89,9 @@ impl NeighbourSearch {
         self.valid = false;
     }
 
-    /// Neighbours of particle `i` (indices, excluding `i`), a superset of those
-    /// within the cutoff passed to [`update`](Self::update).
+    /// Neighbours of particle `i` (indices, excluding `i`; in cell order, see the
+    /// module docs), a superset of those within the cutoff passed to
+    /// [`update`](Self::update).
     #[inline]
     pub fn of(&self, i: usize) -> &[u32] {
         &self.flat[self.offsets[i]..self.offsets[i + 1]]
@@ -182,6 +188,7 @@ impl NeighbourSearch {
             d1.sqrt() + d2.sqrt() > self.skin_m
         };
         if need {
+            self.rebuilds += 1;
             self.rebuild_impl(domain, positions, cutoff_m, h, flags);
         }
         need
@@ -189,7 +196,48 @@ impl NeighbourSearch {
 
     /// Rebuilds the lists now from `positions`.
     pub fn rebuild(&mut self, domain: &Domain, positions: &[Vector3<f64>], cutoff_m: f64) {
+        self.rebuilds += 1;
         self.rebuild_impl(domain, positions, cutoff_m, None, None)
+    }
+
+    /// Whether the lists are current for `n` particles: built since the last
+    /// [`invalidate`](Self::invalidate), from `n` positions.
+    pub fn is_valid_for(&self, n: usize) -> bool {
+        self.valid && self.reference.len() == n
+    }
+
+    /// Rebuilds the lists exactly as [`update_for_particles`](Self::update_for_particles)
+    /// built them when the particles were at `reference` (the
+    /// [`reference_positions`](Self::reference_positions) saved in a checkpoint):
+    /// same entries in the same order, same reference for the next rebuild
+    /// decision, so that a restarted run sums in the order of the uninterrupted
+    /// one. Not counted in [`rebuild_count`](Self::rebuild_count).
+    ///
+    /// ```
+    /// use sph_core::{Domain, NeighbourSearch, Particles, ParticleInit, ParticleFlags};
+    /// use sph_core::kernel::Dimension;
+    /// use sph_core::nalgebra::Vector3;
+    /// let domain = Domain::new(Dimension::Two, Vector3::zeros(), Vector3::new(1.0, 1.0, 0.0));
+    /// let mut p = Particles::default();
+    /// for k in 0..100 {
+    ///     let position = Vector3::new(0.1 * (k % 10) as f64, 0.1 * (k / 10) as f64, 0.0);
+    ///     p.push(ParticleInit { position, velocity: Vector3::zeros(), mass_kg: 1.0, density_kg_m3: 1.0,
+    ///         enthalpy_j_kg: 0.0, material: 0, smoothing_length_m: 0.06, flags: ParticleFlags::default() });
+    /// }
+    /// let mut a = NeighbourSearch::new(0.01);
+    /// a.update_for_particles(&domain, &p, 2.0);
+    /// let reference = a.reference_positions().to_vec();
+    /// p.position[7].x += 0.004; // moved less than the skin: no rebuild
+    /// assert!(!a.update_for_particles(&domain, &p, 2.0));
+    /// let mut b = NeighbourSearch::new(0.01);
+    /// b.restore_for_particles(&domain, &p, &reference, 2.0);
+    /// assert!(!b.update_for_particles(&domain, &p, 2.0));
+    /// assert!((0..p.len()).all(|i| a.of(i) == b.of(i)));
+    /// ```
+    pub fn restore_for_particles(&mut self, domain: &Domain, particles: &Particles, reference: &[Vector3<f64>], support_factor: f64) {
+        let h_max = particles.smoothing_length.iter().fold(0.0f64, |a, &b| a.max(b));
+        let h = Some((&particles.smoothing_length[..], support_factor));
+        self.rebuild_impl(domain, reference, support_factor * h_max, h, Some(&particles.flags));
     }
 
     fn rebuild_impl(
@@ -202,7 +250,6 @@ impl NeighbourSearch {
     ) {
         let n = positions.len();
         self.cutoff_m = cutoff_m;
-        self.rebuilds += 1;
         self.valid = true;
         self.reference.clear();
         self.reference.extend_from_slice(positions);
@@ -441,7 +488,6 @@ impl NeighbourSearch {
                     }
                 }
             }
-            sort_nearly_sorted(list);
         });
         let mut total = 0;
         self.offsets.extend(self.lists.iter().map(|l| {
@@ -471,35 +517,6 @@ fn floor_cell(v: f64) -> i64 {
     (v.max(-16.0) + 16.0) as i64 - 16
 }
 
-/// Sorts `list` ascending: insertion sort, which is linear for the nearly sorted
-/// lists of a particle set still close to its generation order (the cells are
-/// visited in the order of a lattice's indices), switching to the stable sort
-/// (which merges the few long runs such lists have, e.g. a block generated
-/// after another, or cells wrapped across a periodic face) once it has moved
-/// more than four entries per element.
-fn sort_nearly_sorted(list: &mut [u32]) {
-    let budget = 4 * list.len();
-    let mut moves = 0;
-    for k in 1..list.len() {
-        let v = list[k];
-        if list[k - 1] <= v {
-            continue;
-        }
-        list[k] = list[k - 1];
-        let mut m = k - 1;
-        while m > 0 && list[m - 1] > v {
-            list[m] = list[m - 1];
-            m -= 1;
-        }
-        list[m] = v;
-        moves += k - m;
-        if moves > budget {
-            list.sort();
-            return;
-        }
-    }
-}
-
 /// The two largest of (`top.0` ≥ `top.1`) and `v`.
 #[inline]
 fn push_top_two(top: (f64, f64), v: f64) -> (f64, f64) {
@@ -516,6 +533,13 @@ fn push_top_two(top: (f64, f64), v: f64) -> (f64, f64) {
 mod tests {
     use super::*;
     use crate::kernel::Dimension;
+
+    /// A list in index order (the lists are in cell order).
+    fn sorted(list: &[u32]) -> Vec<u32> {
+        let mut v = list.to_vec();
+        v.sort_unstable();
+        v
+    }
 
     fn brute(domain: &Domain, x: &[Vector3<f64>], r: f64) -> Vec<Vec<u32>> {
         (0..x.len())
@@ -543,14 +567,14 @@ mod tests {
                 ns.update(&domain, &x, 0.09);
                 let b = brute(&domain, &x, 0.09);
                 for i in 0..x.len() {
-                    assert_eq!(ns.of(i), &b[i][..], "particle {i}, periodic {periodic:?}, lz {lz}");
+                    assert_eq!(sorted(ns.of(i)), b[i], "particle {i}, periodic {periodic:?}, lz {lz}");
                 }
                 // One smoothing length for all (the constant pair radius) with a skin.
                 let mut ns = NeighbourSearch::new(0.01);
                 ns.update_with_smoothing_lengths(&domain, &x, &vec![0.04; x.len()], 2.0);
                 let b = brute(&domain, &x, 2.0 * 0.5 * (0.04 + 0.04) + 0.01);
                 for i in 0..x.len() {
-                    assert_eq!(ns.of(i), &b[i][..], "uniform h: particle {i}, periodic {periodic:?}, lz {lz}");
+                    assert_eq!(sorted(ns.of(i)), b[i], "uniform h: particle {i}, periodic {periodic:?}, lz {lz}");
                 }
             }
         }
@@ -580,7 +604,7 @@ mod tests {
             ns.update(&domain, &x, r);
             let b = brute(&domain, &x, r);
             for i in 0..x.len() {
-                assert_eq!(ns.of(i), &b[i][..], "lattice: particle {i}, r {r}");
+                assert_eq!(sorted(ns.of(i)), b[i], "lattice: particle {i}, r {r}");
             }
         }
         let domain =
@@ -590,33 +614,7 @@ mod tests {
         ns.update(&domain, &x, 0.07);
         let b = brute(&domain, &x, 0.07);
         for i in 0..x.len() {
-            assert_eq!(ns.of(i), &b[i][..], "2D periodic: particle {i}");
-        }
-    }
-
-    #[test]
-    fn nearly_sorted_lists_are_sorted_exactly() {
-        let mut s = 5u64;
-        let mut rnd = |m: u64| {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (s >> 33) % m
-        };
-        for n in [0, 1, 2, 17, 90, 300] {
-            // Sorted with local swaps, two sorted blocks reversed, and random.
-            let mut a: Vec<u32> = (0..n as u32).collect();
-            for k in 1..n {
-                if rnd(3) == 0 {
-                    a.swap(k - 1, k);
-                }
-            }
-            let mut b: Vec<u32> = (n as u32 / 2..n as u32).chain(0..n as u32 / 2).collect();
-            let mut c: Vec<u32> = (0..n).map(|_| rnd(1000) as u32).collect();
-            for v in [&mut a, &mut b, &mut c] {
-                let mut expect = v.clone();
-                expect.sort_unstable();
-                sort_nearly_sorted(v);
-                assert_eq!(*v, expect, "n {n}");
-            }
+            assert_eq!(sorted(ns.of(i)), b[i], "2D periodic: particle {i}");
         }
     }
 
@@ -630,7 +628,7 @@ mod tests {
         for i in 0..x.len() {
             let expect: Vec<u32> =
                 (0..x.len()).filter(|&j| j != i && (x[i] - x[j]).norm() < 2.0 * 0.5 * (h[i] + h[j])).map(|j| j as u32).collect();
-            assert_eq!(ns.of(i), &expect[..], "particle {i}");
+            assert_eq!(sorted(ns.of(i)), expect, "particle {i}");
         }
     }
 
@@ -659,7 +657,7 @@ mod tests {
                 .filter(|&j| j != i && (p.position[i] - p.position[j]).norm() < 0.4 && !(p.is_wall(i) && p.is_wall(j)))
                 .map(|j| j as u32)
                 .collect();
-            assert_eq!(ns.of(i), &expect[..], "particle {i}");
+            assert_eq!(sorted(ns.of(i)), expect, "particle {i}");
         }
     }
 

@@ -830,6 +830,12 @@ impl<K: Kernel> Solver<K> {
     pub fn neighbours(&self) -> &NeighbourSearch {
         &self.neighbours
     }
+    /// Rebuilds the neighbour lists from the positions of their last build (a
+    /// checkpoint's; see [`NeighbourSearch::restore_for_particles`]).
+    pub(crate) fn restore_neighbour_lists(&mut self, reference: &[Vector3<f64>]) {
+        let kappa = self.kernel.support_factor();
+        self.neighbours.restore_for_particles(&self.config.domain, &self.particles, reference, kappa);
+    }
     /// Lattice spacing dx in m.
     pub fn particle_spacing_m(&self) -> f64 {
         self.dx_m

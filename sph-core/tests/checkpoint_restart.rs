@@ -69,10 +69,16 @@ fn restart_reproduces_the_uninterrupted_run_bit_for_bit() {
     }
     let mut bytes = Vec::new();
     write_checkpoint(&b, &mut bytes).unwrap();
+    // The lists in use were built steps ago (their cell order is that of the
+    // positions then): the checkpoint must carry those positions.
+    assert_ne!(b.neighbours().reference_positions(), &b.particles().position[..]);
+    let lists = |s: &Solver<WendlandC2>| (0..s.particles().len()).map(|i| s.neighbours().of(i).to_vec()).collect::<Vec<_>>();
+    let lists_b = lists(&b);
     drop(b);
     let mut c = make();
     read_checkpoint(&mut c, &mut bytes.as_slice()).unwrap();
     assert_eq!(c.step_count(), 47);
+    assert_eq!(lists(&c), lists_b, "restored lists: same entries in the same order");
     for _ in 47..120 {
         c.step().unwrap();
     }
@@ -96,11 +102,36 @@ fn results_are_identical_on_one_and_two_threads() {
 }
 
 #[test]
+fn version_2_checkpoints_are_still_read() {
+    // A version-2 file is a version-3 one without the list section.
+    let mut b = make();
+    for _ in 0..20 {
+        b.step().unwrap();
+    }
+    let mut bytes = Vec::new();
+    write_checkpoint(&b, &mut bytes).unwrap();
+    let n = b.particles().len();
+    bytes.truncate(bytes.len() - 8 - 24 * n);
+    bytes[..8].copy_from_slice(b"KHSPHCK2");
+    let mut c = make();
+    read_checkpoint(&mut c, &mut bytes.as_slice()).unwrap();
+    assert_eq!(c.step_count(), 20);
+    assert_eq!(bits(&b), bits(&c));
+    c.step().unwrap();
+}
+
+#[test]
 fn bad_checkpoint_is_rejected() {
     let mut c = make();
     assert!(read_checkpoint(&mut c, &mut &b"NOTACHECKPOINT.."[..]).is_err());
     let mut bytes = Vec::new();
     write_checkpoint(&make(), &mut bytes).unwrap();
+    let full = bytes.clone();
     bytes.truncate(bytes.len() / 2);
     assert!(read_checkpoint(&mut c, &mut bytes.as_slice()).is_err(), "truncated file");
+    // A list section that does not match the particle count.
+    let mut bad = full[..full.len() - 8].to_vec();
+    bad.extend_from_slice(&7u64.to_le_bytes());
+    let err = read_checkpoint(&mut c, &mut bad.as_slice()).unwrap_err().to_string();
+    assert!(err.contains("7 neighbour-list positions"), "{err}");
 }
