@@ -6,6 +6,8 @@
 //! ∼ h), with C ≈ 0.25. Evaluated over the particles that feel surface tension
 //! (liquid and mushy, non-wall) with their own ρ, h and σ(T).
 
+use rayon::prelude::*;
+
 use crate::kernel::Kernel;
 use crate::particles::{ParticleFlags, Phase};
 use crate::source::StepContext;
@@ -23,16 +25,21 @@ pub const DEFAULT_CAPILLARY_COEFFICIENT: f64 = 0.25;
 /// ```
 pub fn capillary_time_step_s<K: Kernel>(ctx: &StepContext<'_, K>, coefficient: f64) -> Option<f64> {
     let p = ctx.particles;
-    let mut best = f64::INFINITY;
-    for i in 0..p.len() {
-        if p.flags[i].has(ParticleFlags::WALL) || p.phase[i] == Phase::Solid {
-            continue;
-        }
-        let sigma = ctx.materials[p.material[i] as usize].model.surface_tension_n_m(p.temperature[i]);
-        if sigma > 0.0 {
-            let h = p.smoothing_length[i];
-            best = best.min(coefficient * (p.density[i] * h * h * h / (2.0 * std::f64::consts::PI * sigma)).sqrt());
-        }
-    }
+    // A minimum is exact in any order: parallel, and the same for any thread count.
+    let best = (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            if p.flags[i].has(ParticleFlags::WALL) || p.phase[i] == Phase::Solid {
+                return f64::INFINITY;
+            }
+            let sigma = ctx.materials[p.material[i] as usize].model.surface_tension_n_m(p.temperature[i]);
+            if sigma > 0.0 {
+                let h = p.smoothing_length[i];
+                coefficient * (p.density[i] * h * h * h / (2.0 * std::f64::consts::PI * sigma)).sqrt()
+            } else {
+                f64::INFINITY
+            }
+        })
+        .reduce(|| f64::INFINITY, f64::min);
     best.is_finite().then_some(best)
 }
