@@ -37,7 +37,29 @@ impl TaitEos {
     #[inline]
     pub fn pressure_pa(&self, rho: f64, rho0: f64) -> f64 {
         let b = rho0 * self.sound_speed_m_s * self.sound_speed_m_s / self.gamma;
-        b * ((rho / rho0).powf(self.gamma) - 1.0)
+        b * (self.ratio_power(rho / rho0) - 1.0)
+    }
+    /// x^γ: by four multiplications for the usual γ = 7 (within 2 ulp of `powf`,
+    /// several times cheaper; it runs for every particle of every step), x for
+    /// γ = 1, `powf` otherwise.
+    ///
+    /// ```
+    /// use sph_core::TaitEos;
+    /// let eos = TaitEos { sound_speed_m_s: 20.0, gamma: 7.0, reference_density_kg_m3: None };
+    /// for x in [0.97, 1.0, 1.0123, 1.3] {
+    ///     assert!((eos.ratio_power(x) - x.powf(7.0)).abs() <= 4.0 * f64::EPSILON * x.powf(7.0));
+    /// }
+    /// ```
+    #[inline]
+    pub fn ratio_power(&self, x: f64) -> f64 {
+        if self.gamma == 7.0 {
+            let x3 = x * x * x;
+            x3 * x3 * x
+        } else if self.gamma == 1.0 {
+            x
+        } else {
+            x.powf(self.gamma)
+        }
     }
     /// Inverse: density in kg/m³ at pressure `p` (p > −B).
     #[inline]
