@@ -696,9 +696,17 @@ impl FourtakasRoot {
     /// (checked per particle by [`short_series_covers`](Self::short_series_covers)).
     #[inline]
     fn eval_short(&self, g_r: f64) -> f64 {
-        let u = self.u_per_gr * g_r;
-        let c = &self.c;
-        self.rho0_a_root * (1.0 + u * (c[0] + u * (c[1] + u * (c[2] + u * c[3]))))
+        self.rho0_a_root * self.series::<4>(self.u_per_gr * g_r)
+    }
+
+    /// 1 + Σ_{k=1}^{N} C(1/γ, k) uᵏ by Horner's rule.
+    #[inline(always)]
+    fn series<const N: usize>(&self, u: f64) -> f64 {
+        let mut s = self.c[N - 1];
+        for k in (0..N - 1).rev() {
+            s = self.c[k] + u * s;
+        }
+        1.0 + u * s
     }
 
     /// ρ₀ max(a − ρ₀ g_r/B, 10⁻¹²)^(1/γ) for g_r = g·r.
@@ -706,9 +714,7 @@ impl FourtakasRoot {
     fn eval(&self, g_r: f64) -> f64 {
         let u = self.u_per_gr * g_r;
         if u.abs() <= Self::SERIES_LIMIT {
-            let c = &self.c;
-            let s = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * (c[5] + u * c[6])))));
-            self.rho0_a_root * (1.0 + u * s)
+            self.rho0_a_root * self.series::<7>(u)
         } else {
             self.rho0 * (self.a - self.rho0 * g_r / self.b).max(1e-12).powf(self.inv_gamma)
         }
