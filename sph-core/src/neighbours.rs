@@ -541,6 +541,15 @@ mod tests {
         v
     }
 
+    /// Deterministic pseudo-random numbers in [0, 1) (a 64-bit LCG).
+    fn uniform_lcg(seed: u64) -> impl FnMut() -> f64 {
+        let mut s = seed;
+        move || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     fn brute(domain: &Domain, x: &[Vector3<f64>], r: f64) -> Vec<Vec<u32>> {
         (0..x.len())
             .map(|i| (0..x.len()).filter(|&j| j != i && domain.min_image(x[i] - x[j]).norm() < r).map(|j| j as u32).collect())
@@ -551,11 +560,7 @@ mod tests {
     #[allow(clippy::needless_range_loop)]
     fn matches_brute_force_with_and_without_periodic_axes() {
         // Deterministic pseudo-random points (LCG) in a 3D box.
-        let mut s = 12345u64;
-        let mut rnd = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = uniform_lcg(12345);
         // z extent 0.2 (4 half-reach cells: reach-sized cells, duplicates removed),
         // 0.3 (6 half-reach cells: every particle takes the minimum image) and 0.6
         // (13: only those whose cells wrap do).
@@ -586,11 +591,7 @@ mod tests {
         // A jittered lattice (candidates on and near cell faces) in 3D, periodic on
         // x only, and random points in a periodic 2D box: the trimmed rows and the
         // per-run image shifts keep exactly the brute-force pairs.
-        let mut s = 987u64;
-        let mut rnd = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = uniform_lcg(987);
         let x: Vec<Vector3<f64>> = (0..12 * 10 * 8)
             .map(|k| {
                 let (a, b, c) = ((k % 12) as f64, ((k / 12) % 10) as f64, (k / 120) as f64);
