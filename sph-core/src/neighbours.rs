@@ -137,7 +137,9 @@ impl NeighbourSearch {
     }
 
     /// Brings the lists up to date for interaction radius `cutoff_m`; returns
-    /// whether they were rebuilt.
+    /// whether they were rebuilt. Along periodic axes the positions must lie in
+    /// the box, `[min_m, max_m)` ([`Domain::wrap`](crate::Domain::wrap); the solver
+    /// wraps them every step): the cells and their image shifts assume it.
     pub fn update(&mut self, domain: &Domain, positions: &[Vector3<f64>], cutoff_m: f64) -> bool {
         self.update_impl(domain, positions, cutoff_m, None, None)
     }
