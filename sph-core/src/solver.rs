@@ -665,10 +665,11 @@ impl FourtakasRoot {
     /// Largest |u| for the series.
     const SERIES_LIMIT: f64 = 5e-3;
 
-    /// For x = ρ_i/ρ₀ and a = x^γ, reference density ρ₀, Tait B and γ
-    /// (ρ₀ a^(1/γ) = ρ₀ x: no `powf` per particle).
+    /// For a = (ρ_i/ρ₀)^γ, reference density ρ₀, Tait B and γ. (Taking ρ₀ a^(1/γ)
+    /// as ρ₀ ρ_i/ρ₀ instead of the `powf` made the fluid-only dam break 8 % dearer
+    /// in instructions per step and ≈ 27 % in wall time, unexplained: kept.)
     #[inline]
-    fn new(x: f64, a: f64, rho0: f64, b: f64, gamma: f64) -> Self {
+    fn new(a: f64, rho0: f64, b: f64, gamma: f64) -> Self {
         let inv_gamma = 1.0 / gamma;
         let mut c = [0.0; 7];
         let mut ck = 1.0;
@@ -677,7 +678,7 @@ impl FourtakasRoot {
             *ck_out = ck;
         }
         let u_per_gr = if a > 1e-9 { -rho0 / (b * a) } else { f64::NAN };
-        let rho0_a_root = if a > 1e-12 { rho0 * x } else { rho0 * 1e-12f64.powf(inv_gamma) };
+        let rho0_a_root = rho0 * a.max(1e-12).powf(inv_gamma);
         FourtakasRoot { a, inv_gamma, rho0, b, rho0_a_root, u_per_gr, c }
     }
 
@@ -1360,9 +1361,8 @@ impl<K: Kernel> Solver<K> {
             let (c0, gamma) = (slot.eos.sound_speed_m_s, slot.eos.gamma);
             let b_i = rho0_i * c0 * c0 / gamma;
             // (ρ_i/ρ₀)^γ = 1 + p_i/B.
-            let ratio = rho_i / rho0_i;
-            let ratio_gamma = if fourtakas { slot.eos.ratio_power(ratio) } else { 0.0 };
-            let root = if fourtakas { FourtakasRoot::new(ratio, ratio_gamma, rho0_i, b_i, gamma) } else { FourtakasRoot::default() };
+            let ratio_gamma = if fourtakas { slot.eos.ratio_power(rho_i / rho0_i) } else { 0.0 };
+            let root = if fourtakas { FourtakasRoot::new(ratio_gamma, rho0_i, b_i, gamma) } else { FourtakasRoot::default() };
             let mut drho_sum = 0.0;
             let mut diff_sum = 0.0;
             let pf = &pair_f[nb.offset(i)..nb.offset(i + 1)];
@@ -1631,7 +1631,7 @@ mod tests {
         let (rho0, b) = (1000.0, 2.0e5);
         for gamma in [1.0, 1.4, 7.0] {
             for a in [0.9f64, 1.0, 1.003, 1.2] {
-                let root = FourtakasRoot::new(a.powf(1.0 / gamma), a, rho0, b, gamma);
+                let root = FourtakasRoot::new(a, rho0, b, gamma);
                 for k in -60..=60 {
                     // ρ₀ g·r/B from −1 % to +1 % of a: both the series and the powf branch.
                     let g_r = a * k as f64 * 1.7e-4 * b / rho0;
@@ -1644,7 +1644,7 @@ mod tests {
         // The short series where a particle's pairs all lie within its range.
         for gamma in [1.0, 1.4, 3.3, 7.0] {
             for a in [0.9f64, 1.0, 1.003, 1.2] {
-                let root = FourtakasRoot::new(a.powf(1.0 / gamma), a, rho0, b, gamma);
+                let root = FourtakasRoot::new(a, rho0, b, gamma);
                 let g_r_max = FourtakasRoot::SHORT_LIMIT / root.u_per_gr.abs();
                 assert!(root.short_series_covers(g_r_max) && !root.short_series_covers(1.01 * g_r_max));
                 for k in -50..=50 {
@@ -1656,6 +1656,6 @@ mod tests {
             }
         }
         // Far outside the series range the clamp of the exact formula holds.
-        assert_eq!(FourtakasRoot::new(1.0, 1.0, rho0, b, 7.0).eval(2.0 * b / rho0), rho0 * 1e-12f64.powf(1.0 / 7.0));
+        assert_eq!(FourtakasRoot::new(1.0, rho0, b, 7.0).eval(2.0 * b / rho0), rho0 * 1e-12f64.powf(1.0 / 7.0));
     }
 }
