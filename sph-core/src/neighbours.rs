@@ -164,9 +164,8 @@ impl NeighbourSearch {
     /// the lists of wall particles ([`ParticleFlags::WALL`]) hold only their
     /// non-wall neighbours (walls never interact with walls).
     pub fn update_for_particles(&mut self, domain: &Domain, particles: &Particles, support_factor: f64) -> bool {
-        let h_max = particles.smoothing_length.iter().fold(0.0f64, |a, &b| a.max(b));
-        let h = Some((&particles.smoothing_length[..], support_factor));
-        self.update_impl(domain, &particles.position, support_factor * h_max, h, Some(&particles.flags))
+        let (cutoff_m, h) = mean_h_pairs(particles, support_factor);
+        self.update_impl(domain, &particles.position, cutoff_m, h, Some(&particles.flags))
     }
 
     fn update_impl(
@@ -237,9 +236,8 @@ impl NeighbourSearch {
     /// assert!((0..p.len()).all(|i| a.of(i) == b.of(i)));
     /// ```
     pub fn restore_for_particles(&mut self, domain: &Domain, particles: &Particles, reference: &[Vector3<f64>], support_factor: f64) {
-        let h_max = particles.smoothing_length.iter().fold(0.0f64, |a, &b| a.max(b));
-        let h = Some((&particles.smoothing_length[..], support_factor));
-        self.rebuild_impl(domain, reference, support_factor * h_max, h, Some(&particles.flags));
+        let (cutoff_m, h) = mean_h_pairs(particles, support_factor);
+        self.rebuild_impl(domain, reference, cutoff_m, h, Some(&particles.flags));
     }
 
     fn rebuild_impl(
@@ -501,6 +499,13 @@ impl NeighbourSearch {
             self.flat.extend_from_slice(l);
         }
     }
+}
+
+/// The solver's pair criterion for `particles`: the cutoff κ h_max that sizes the
+/// cells, and the per-particle smoothing lengths with κ for the mean-h radius.
+fn mean_h_pairs(particles: &Particles, support_factor: f64) -> (f64, Option<(&[f64], f64)>) {
+    let h_max = particles.smoothing_length.iter().fold(0.0f64, |a, &b| a.max(b));
+    (support_factor * h_max, Some((&particles.smoothing_length[..], support_factor)))
 }
 
 /// The pair radius of a list build: one r_ij² for every pair, or the mean-h

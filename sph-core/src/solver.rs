@@ -678,8 +678,7 @@ impl FourtakasRoot {
             *ck_out = ck;
         }
         let u_per_gr = if a > 1e-9 { -rho0 / (b * a) } else { f64::NAN };
-        let rho0_a_root = rho0 * a.max(1e-12).powf(inv_gamma);
-        FourtakasRoot { a, inv_gamma, rho0, b, rho0_a_root, u_per_gr, c }
+        FourtakasRoot { a, inv_gamma, rho0, b, rho0_a_root: rho0 * a.max(1e-12).powf(inv_gamma), u_per_gr, c }
     }
 
     /// Largest |u| for [`eval_short`](Self::eval_short): its truncation error
@@ -1630,7 +1629,7 @@ mod tests {
     fn fourtakas_root_series_matches_powf_to_round_off() {
         let (rho0, b) = (1000.0, 2.0e5);
         for gamma in [1.0, 1.4, 7.0] {
-            for a in [0.9f64, 1.0, 1.003, 1.2] {
+            for a in [0.9, 1.0, 1.003, 1.2] {
                 let root = FourtakasRoot::new(a, rho0, b, gamma);
                 for k in -60..=60 {
                     // ρ₀ g·r/B from −1 % to +1 % of a: both the series and the powf branch.
@@ -1643,7 +1642,7 @@ mod tests {
         }
         // The short series where a particle's pairs all lie within its range.
         for gamma in [1.0, 1.4, 3.3, 7.0] {
-            for a in [0.9f64, 1.0, 1.003, 1.2] {
+            for a in [0.9, 1.0, 1.003, 1.2] {
                 let root = FourtakasRoot::new(a, rho0, b, gamma);
                 let g_r_max = FourtakasRoot::SHORT_LIMIT / root.u_per_gr.abs();
                 assert!(root.short_series_covers(g_r_max) && !root.short_series_covers(1.01 * g_r_max));

@@ -410,7 +410,7 @@ pub(super) fn for_each_pair<K: Kernel>(ctx: &StepContext<'_, K>, ka: &KernelAt, 
             let x = &ctx.particles.position[..];
             let xi = x[i];
             let (list, factors) = (nb.of(i), &factors[nb.offset(i)..nb.offset(i + 1)]);
-            if let Some(near) = ctx.domain.near_image(&xi, nb.wrap_margin_m()) {
+            if let Some(near) = listed_image(ctx, i) {
                 for (&j, &fg) in list.iter().zip(factors) {
                     if !fg.is_nan() {
                         f(j as usize, near.apply(xi - x[j as usize]), fg);
