@@ -334,7 +334,8 @@ fn flux_diagnostics(case: &ThermocapillaryReturnFlow, s: &Solver<WendlandC2>) {
 /// Runs the layer with H = `cells` dx for `viscous_times` × H²/ν; returns
 /// (relative L2 error of the profile, top-layer velocity error). Knobs:
 /// `TC_C0` (c₀), `TC_G` (gravity), `TC_PCORR=1|2|3` (see [`PressureShapeCorrection`]), `TC_MORRIS_ONLY=1` (no traction-free viscosity term),
-/// `TC_NO_DELTA=1` / `TC_DELTA=δ` (density diffusion), `TC_HR` (h/Δx).
+/// `TC_NO_DELTA=1` / `TC_DELTA=δ` (density diffusion), `TC_HR` (h/Δx), `TC_CSF=1` (CSF surface tension
+/// on) with `TC_SIGMA=σ`, `TC_DTF=f` (CFL number and step bound × f).
 fn thermocapillary(cells: usize, viscous_times: f64) -> (f64, f64) {
     let mut case =
         ThermocapillaryReturnFlow { cells_across_depth: cells, end_viscous_times: viscous_times, ..ThermocapillaryReturnFlow::fast() };
@@ -349,6 +350,12 @@ fn thermocapillary(cells: usize, viscous_times: f64) -> (f64, f64) {
     }
     if std::env::var("TC_MORRIS_ONLY").is_ok() {
         case.traction_free_viscosity = false;
+    }
+    if std::env::var("TC_CSF").is_ok() {
+        case.surface_tension_force = true;
+    }
+    if let Some(sigma) = std::env::var("TC_SIGMA").ok().and_then(|s| s.parse().ok()) {
+        case.surface_tension_n_m = sigma;
     }
     if std::env::var("TC_PGRAD").is_ok() {
         case.pressure_gradient = sph_core::PressureGradient::CorrectedDifference;
@@ -378,6 +385,11 @@ fn thermocapillary(cells: usize, viscous_times: f64) -> (f64, f64) {
     }
     if std::env::var("TC_PCORR").is_ok() {
         s.add_force(Box::new(PressureShapeCorrection { field: Default::default() }));
+    }
+    if let Some(f) = std::env::var("TC_DTF").ok().and_then(|s| s.parse::<f64>().ok()) {
+        let ts = &mut s.config_mut().time_step;
+        ts.max_dt_s = ts.max_dt_s.map(|d| d * f);
+        ts.cfl *= f;
     }
     let m = case.measure_on(s, |s, steps| diagnose(&case, s, steps)).unwrap();
     let (tau, depth) = (case.surface_stress_pa(), m.depth_m);

@@ -114,6 +114,9 @@ pub struct ThermocapillaryReturnFlow {
     /// The solver's pressure-gradient form (absent: the symmetric one).
     #[serde(default)]
     pub pressure_gradient: PressureGradient,
+    /// CSF surface tension σκ on as well (absent: off, gravity alone holds the surface).
+    #[serde(default)]
+    pub surface_tension_force: bool,
 }
 
 /// Measured numbers of one [`ThermocapillaryReturnFlow`] run.
@@ -163,6 +166,7 @@ impl ThermocapillaryReturnFlow {
             tolerance: 0.05,
             particle_shifting: ParticleShifting::None,
             pressure_gradient: PressureGradient::Symmetric,
+            surface_tension_force: false,
         }
     }
 
@@ -264,7 +268,11 @@ impl ThermocapillaryReturnFlow {
         s.update_thermodynamics();
         let me = self.clone();
         s.add_heat_source(Box::new(ImposedTemperature::new(model, 0.5 / max_dt, Box::new(move |x| me.imposed_temperature_k(x)))));
-        s.add_force(Box::new(FreeSurfaceForces::new(FreeSurfaceConfig { marangoni: true, ..Default::default() })));
+        s.add_force(Box::new(FreeSurfaceForces::new(FreeSurfaceConfig {
+            marangoni: true,
+            surface_tension: self.surface_tension_force,
+            ..Default::default()
+        })));
         if self.traction_free_viscosity {
             s.add_force(Box::new(TractionFreeViscosity::new()));
         }
