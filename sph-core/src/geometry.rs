@@ -4,6 +4,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::kernel::Dimension;
+use crate::particles::MAX_PARTICLES;
 
 /// A solid shape (lengths in m). Boxes are half-open [min, max) so that
 /// adjacent boxes on the lattice never share a particle.
@@ -107,6 +108,78 @@ pub enum ShapeOp {
     Subtract,
 }
 
+/// The lattice index range [k_lo, k_hi] per axis that [`lattice_points`] scans
+/// (the `Fill` shapes' bounding box plus one site); None when there is nothing to
+/// scan (no fill shape, dx not positive, or unbounded shapes).
+fn lattice_range(dim: Dimension, dx_m: f64, ops: &[(ShapeOp, Shape)]) -> Option<([i64; 3], [i64; 3])> {
+    let d = dim.as_usize();
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    for (op, s) in ops {
+        if *op == ShapeOp::Fill {
+            let (a, b) = s.bounds();
+            lo = lo.inf(&a);
+            hi = hi.sup(&b);
+        }
+    }
+    if dx_m.is_nan() || dx_m <= 0.0 || !lo.iter().take(d).chain(hi.iter().take(d)).all(|v| v.is_finite()) {
+        return None;
+    }
+    let mut k_lo = [0i64; 3];
+    let mut k_hi = [0i64; 3];
+    for a in 0..d {
+        k_lo[a] = (lo[a] / dx_m).floor() as i64 - 1;
+        k_hi[a] = (hi[a] / dx_m).ceil() as i64 + 1;
+    }
+    Some((k_lo, k_hi))
+}
+
+/// The number of lattice sites [`lattice_points`] tests for these shapes (an upper
+/// bound on the points it returns; the scan's cost is proportional to it), as f64
+/// so that a mistyped spacing cannot overflow it.
+///
+/// ```
+/// use sph_core::geometry::{lattice_sites_scanned, Shape, ShapeOp};
+/// use sph_core::kernel::Dimension;
+/// use sph_core::nalgebra::Vector3;
+/// let b = Shape::Box { min_m: Vector3::zeros(), max_m: Vector3::new(1.0, 1.0, 1.0) };
+/// // k = −1 … 11 per axis: the box's 10 sites (k = 0 … 9) and the scan's margins
+/// // floor(0/dx) − 1 and ceil(1/dx) + 1: 13³.
+/// assert_eq!(lattice_sites_scanned(Dimension::Three, 0.1, &[(ShapeOp::Fill, b.clone())]), 2197.0);
+/// // A spacing of 1 nm over the same metre cube: ~1e27 sites.
+/// assert!(lattice_sites_scanned(Dimension::Three, 1e-9, &[(ShapeOp::Fill, b)]) > 1e26);
+/// ```
+pub fn lattice_sites_scanned(dim: Dimension, dx_m: f64, ops: &[(ShapeOp, Shape)]) -> f64 {
+    lattice_range(dim, dx_m, ops).map_or(0.0, |(lo, hi)| (0..3).map(|a| (hi[a] - lo[a] + 1) as f64).product())
+}
+
+/// Refuses a lattice scan that could not be stored: the solver indexes particles
+/// by `u32` ([`MAX_PARTICLES`]), and a mistyped spacing would otherwise scan for
+/// hours or exhaust the memory before failing. `existing` particles are already
+/// held. The error text names the site count and the spacing.
+///
+/// ```
+/// use sph_core::geometry::{check_lattice_size, Shape, ShapeOp};
+/// use sph_core::kernel::Dimension;
+/// use sph_core::nalgebra::Vector3;
+/// let b = [(ShapeOp::Fill, Shape::Box { min_m: Vector3::zeros(), max_m: Vector3::new(8e-4, 4e-4, 5e-4) })];
+/// assert!(check_lattice_size(Dimension::Three, 20e-6, &b, 0).is_ok());
+/// // 0.1 µm instead of 10 µm: ~1.6e11 sites.
+/// let e = check_lattice_size(Dimension::Three, 0.1e-6, &b, 0).unwrap_err();
+/// assert!(e.contains("lattice sites") && e.contains("1e-7 m"), "{e}");
+/// ```
+pub fn check_lattice_size(dim: Dimension, dx_m: f64, ops: &[(ShapeOp, Shape)], existing: usize) -> Result<(), String> {
+    let sites = lattice_sites_scanned(dim, dx_m, ops);
+    let room = MAX_PARTICLES.saturating_sub(existing) as f64;
+    if sites > room {
+        return Err(format!(
+            "the shapes' bounding box holds {sites:.3e} lattice sites at dx = {dx_m:e} m, more than the {room:.3e} particles \
+             the solver can still index (at most {MAX_PARTICLES} in all); check the particle spacing and the shape sizes"
+        ));
+    }
+    Ok(())
+}
+
 /// Lattice points x = (k + ½) dx (k integer, per simulated axis) inside the
 /// union of the `Fill` shapes minus the `Subtract` shapes, applied in order
 /// (a later fill can add back what an earlier subtract removed).
@@ -121,25 +194,10 @@ pub enum ShapeOp {
 /// assert_eq!(shell.len(), 16 * 16 - 10 * 10);
 /// ```
 pub fn lattice_points(dim: Dimension, dx_m: f64, ops: &[(ShapeOp, Shape)]) -> Vec<Vector3<f64>> {
-    let d = dim.as_usize();
-    let mut lo = Vector3::repeat(f64::INFINITY);
-    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
-    for (op, s) in ops {
-        if *op == ShapeOp::Fill {
-            let (a, b) = s.bounds();
-            lo = lo.inf(&a);
-            hi = hi.sup(&b);
-        }
-    }
-    if dx_m.is_nan() || dx_m <= 0.0 || !lo.iter().take(d).chain(hi.iter().take(d)).all(|v| v.is_finite()) {
+    let Some((k_lo, k_hi)) = lattice_range(dim, dx_m, ops) else {
         return Vec::new();
-    }
-    let mut k_lo = [0i64; 3];
-    let mut k_hi = [0i64; 3];
-    for a in 0..d {
-        k_lo[a] = (lo[a] / dx_m).floor() as i64 - 1;
-        k_hi[a] = (hi[a] / dx_m).ceil() as i64 + 1;
-    }
+    };
+    let d = dim.as_usize();
     let mut out = Vec::new();
     for kz in k_lo[2]..=k_hi[2] {
         for ky in k_lo[1]..=k_hi[1] {

@@ -83,6 +83,10 @@ pub struct ParticleInit {
     pub flags: ParticleFlags,
 }
 
+/// The most particles a solver holds: the neighbour lists and cells index them
+/// with `u32` ([`crate::Solver::add_block`] refuses a block that could exceed it).
+pub const MAX_PARTICLES: usize = u32::MAX as usize;
+
 /// Particles as struct-of-arrays. Index `i` is valid until the next add/remove;
 /// `id[i]` is stable for the particle's lifetime.
 ///

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{DensityDiffusion, PressureGradient, SolverConfig};
 use crate::domain::{NearImage, PlainDifference, Separation};
-use crate::geometry::{Shape, ShapeOp, lattice_points};
+use crate::geometry::{Shape, ShapeOp, check_lattice_size, lattice_points};
 use crate::gray2001_elastic_solid::{ElasticModuli, artificial_stress, deviatoric_stress_rate};
 use crate::kernel::{Kernel, KernelAt};
 use crate::lind2012_particle_shifting::{ParticleShifting, ShiftInputs, ShiftWorkspace, shift_particles};
@@ -897,6 +897,8 @@ impl<K: Kernel> Solver<K> {
         for (k, (_, s)) in block.shapes.iter().enumerate() {
             s.validate().map_err(|e| invalid(&format!("block.shapes[{k}]"), e))?;
         }
+        check_lattice_size(self.config.domain.dim, self.dx_m, &block.shapes, self.particles.len())
+            .map_err(|e| invalid("block.shapes", e))?;
         let pts = lattice_points(self.config.domain.dim, self.dx_m, &block.shapes);
         let rho = slot.reference_density_kg_m3(block.temperature_k);
         let vol = self.dx_m.powi(self.config.domain.dim.as_usize() as i32);

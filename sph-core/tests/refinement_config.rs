@@ -64,3 +64,49 @@ fn finest_zone_must_contain_the_beam() {
     assert_eq!(field(e.clone()), "zones[0]", "{e}");
     assert!(e.to_string().contains("beam"), "{e}");
 }
+
+/// A block whose lattice could not be indexed (a spacing mistyped by 10³) is
+/// refused at once, naming the shapes, by both the plain and the refined fill.
+#[test]
+fn a_block_too_fine_to_index_is_refused_before_the_scan() {
+    use sph_core::geometry::{Shape, ShapeOp};
+    use sph_core::kernel::{Dimension, WendlandC2};
+    use sph_core::nalgebra::Vector3;
+    use sph_core::refinement::{Refiner, ZoneShape};
+    use sph_core::{BlockSpec, Domain, MaterialSlot, Solver, SolverConfig, TaitEos};
+    let al = materials::MaterialRegistry::with_builtins().get("Al").unwrap();
+    let l = 1e-3;
+    let new_solver = |dx: f64| {
+        let mut cfg = SolverConfig::new(Domain::new(Dimension::Three, Vector3::zeros(), Vector3::repeat(l)));
+        cfg.fluid = false;
+        Solver::new(WendlandC2, cfg, vec![MaterialSlot { model: al.clone(), eos: TaitEos::default() }], dx, 1.3).unwrap()
+    };
+    let block = BlockSpec {
+        material: 0,
+        shapes: vec![(ShapeOp::Fill, Shape::Box { min_m: Vector3::zeros(), max_m: Vector3::repeat(l) })],
+        temperature_k: 300.0,
+        velocity_m_s: Vector3::zeros(),
+        wall: false,
+        fixed_temperature: false,
+    };
+    // 20 nm in a 1 mm cube: 1.25e14 sites (scanning them would take hours).
+    let e = new_solver(2e-8).add_block(&block).unwrap_err().to_string();
+    assert!(e.contains("block.shapes") && e.contains("lattice sites"), "{e}");
+    let mut s = new_solver(4e-8);
+    let refinement = RefinementConfig {
+        enabled: true,
+        finest_spacing_m: 2e-8,
+        levels: 2,
+        zones: vec![ZoneShape::Box { min_offset_m: Vector3::repeat(-1e-4), max_offset_m: Vector3::repeat(1e-4) }],
+        reference_point_m: Vector3::repeat(0.5 * l),
+        velocity_m_s: Vector3::zeros(),
+        interval_steps: 1,
+        merge_hysteresis: 0.5,
+        grading_width: 0.0,
+        allow_molten: false,
+    };
+    let mut refiner = Refiner::for_solver(&refinement, &s).unwrap();
+    let e = refiner.add_refined_block(&mut s, &block).unwrap_err().to_string();
+    assert!(e.contains("block.shapes") && e.contains("lattice sites"), "{e}");
+    assert_eq!(s.particles().len(), 0);
+}

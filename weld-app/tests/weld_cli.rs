@@ -111,6 +111,9 @@ fn bad_weld_cases_are_rejected_before_the_run() {
         ("[coupling]\ncapillary_radius = \"0.15 mm\"", "[coupling]\ncapillary_radius = \"0.05 mm\"", "capillary_radius"),
         ("[raytracing]\n", "[raytracing]\nbogus = 1\n", "unknown field"),
         ("[coupling]\ncapillary_radius = \"0.15 mm\"\ncross_section_times = [\"20 us\", \"30 us\"]\n", "", "all three sections"),
+        // A mistyped spacing (0.02 um for 20 um: ~1e16 lattice sites) is refused at
+        // once instead of scanning the lattice for hours.
+        (r#"particle_spacing = "20 um""#, r#"particle_spacing = "0.02 um""#, "lattice sites"),
     ] {
         assert!(CASE.contains(from), "test setup: {from}");
         let case = write_case(&dir, &CASE.replace(from, to));
@@ -119,7 +122,7 @@ fn bad_weld_cases_are_rejected_before_the_run() {
         assert!(!out.status.success(), "{needle}: accepted");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(needle), "expected `{needle}` in: {err}");
-        assert!(!out_dir.join("timeseries.csv").exists(), "{needle}: the run started");
+        assert!(!out_dir.exists(), "{needle}: a refused case left its output folder behind");
     }
 }
 

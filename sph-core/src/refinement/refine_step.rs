@@ -8,7 +8,7 @@ use super::merge::merge_into;
 use super::split::{daughter_count, split_cubic};
 use super::zones::RefinementZones;
 use crate::domain::Domain;
-use crate::geometry::lattice_points;
+use crate::geometry::{check_lattice_size, lattice_points};
 use crate::kernel::{Dimension, Kernel};
 use crate::particles::{ParticleFlags, ParticleInit, Particles, Phase};
 use crate::solver::{BlockSpec, Solver};
@@ -202,6 +202,7 @@ impl Refiner {
         }
         let top = self.zones.levels() - 1;
         let dx = self.zones.spacing_m(top);
+        check_lattice_size(dim, dx, &block.shapes, solver.particles().len()).map_err(|e| bad("block.shapes", e))?;
         let pts = lattice_points(dim, dx, &block.shapes);
         let domain = solver.config().domain.clone();
         if let Some(x) = pts.iter().find(|x| !domain.contains(x)) {

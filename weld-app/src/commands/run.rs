@@ -196,9 +196,11 @@ fn checkpoint<K: Kernel>(dir: &Path, s: &Solver<K>, state: &RunState) -> Result<
 pub fn run_with<K: Kernel + 'static>(case: &Case, kernel: K, args: &RunArgs, out: &mut dyn Write) -> Result<(), AppError> {
     let stem = case.path.file_stem().and_then(|s| s.to_str()).unwrap_or("case").to_string();
     let dir = args.out.clone().or_else(|| args.restart.clone()).unwrap_or_else(|| PathBuf::from("results").join(&stem));
-    std::fs::create_dir_all(&dir).map_err(|e| AppError::io(&dir, e))?;
+    // Set up (and so validate) everything before the output folder exists: a
+    // case that is refused leaves nothing on disk.
     let mut s = case.build(kernel).map_err(other)?;
     let mut hooks = crate::weld::hooks::install(case, &mut s)?;
+    std::fs::create_dir_all(&dir).map_err(|e| AppError::io(&dir, e))?;
     let o = &case.file.output;
     let snap_dt = o.snapshot_interval.0;
     let row_dt = o.timeseries_interval.map_or(snap_dt / 10.0, |d| d.0);

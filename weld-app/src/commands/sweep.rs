@@ -76,6 +76,19 @@ fn folder_name(v: &str) -> String {
     v.chars().map(|c| if c.is_ascii_alphanumeric() || c == '.' { c } else { '_' }).collect()
 }
 
+/// One variant's line of `comparison.csv` (from its `summary.json`; NaN where
+/// the run wrote no statistics).
+struct SweepRow {
+    variant: String,
+    depth_mean_m: f64,
+    depth_std_m: f64,
+    depth_standard_error_m: f64,
+    absorbed_mean_w: f64,
+    absorbed_std_w: f64,
+    depth_absorbed_correlation: f64,
+    status: String,
+}
+
 /// Runs the sweep.
 pub fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), AppError> {
     let variants = ScatteringVariant::parse_list(&args.scattering).map_err(|e| AppError::Usage(format!("--scattering: {e}")))?;
@@ -85,11 +98,12 @@ pub fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), AppError> {
     }
     let stem = args.case.file_stem().and_then(|s| s.to_str()).unwrap_or("case").to_string();
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("results").join(format!("{stem}-sweep")));
-    std::fs::create_dir_all(&dir).map_err(|e| AppError::io(&dir, e))?;
     let end = match &args.end_time {
         Some(s) => Some(crate::case::Duration::parse(s).map_err(|e| AppError::Usage(format!("--end-time: {e}")))?),
         None => None,
     };
+    // (The folder appears with the first variant's run, which validates the case
+    // before it writes anything: a refused sweep leaves nothing on disk.)
     let mut rows = Vec::new();
     for (label, v) in &variants {
         let mut case = base.clone();
@@ -123,17 +137,18 @@ pub fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), AppError> {
             .ok_or_else(|| AppError::Usage(format!("{}: no summary written ({:?})", summary_path.display(), result.as_ref().err())))?;
         let w = &summary["weld"];
         let f = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
-        rows.push((
-            label.clone(),
-            f(&w["capillary_depth_m"]["mean"]),
-            f(&w["capillary_depth_m"]["std"]),
-            f(&w["capillary_depth_m"]["standard_error"]),
-            f(&w["absorbed_power_w"]["mean"]),
-            f(&w["absorbed_power_w"]["std"]),
-            f(&w["depth_absorbed_correlation"]),
-            summary["status"].as_str().unwrap_or("?").to_string(),
-        ));
+        rows.push(SweepRow {
+            variant: label.clone(),
+            depth_mean_m: f(&w["capillary_depth_m"]["mean"]),
+            depth_std_m: f(&w["capillary_depth_m"]["std"]),
+            depth_standard_error_m: f(&w["capillary_depth_m"]["standard_error"]),
+            absorbed_mean_w: f(&w["absorbed_power_w"]["mean"]),
+            absorbed_std_w: f(&w["absorbed_power_w"]["std"]),
+            depth_absorbed_correlation: f(&w["depth_absorbed_correlation"]),
+            status: summary["status"].as_str().unwrap_or("?").to_string(),
+        });
     }
+    std::fs::create_dir_all(&dir).map_err(|e| AppError::io(&dir, e))?;
     let csv_path = dir.join("comparison.csv");
     write_atomic(&csv_path, |w| {
         writeln!(
@@ -141,7 +156,18 @@ pub fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), AppError> {
             "variant,depth_mean_m,depth_std_m,depth_standard_error_m,absorbed_mean_w,absorbed_std_w,depth_absorbed_correlation,status"
         )?;
         for r in &rows {
-            writeln!(w, "{},{:e},{:e},{:e},{:e},{:e},{:e},{}", r.0, r.1, r.2, r.3, r.4, r.5, r.6, r.7)?;
+            writeln!(
+                w,
+                "{},{:e},{:e},{:e},{:e},{:e},{:e},{}",
+                r.variant,
+                r.depth_mean_m,
+                r.depth_std_m,
+                r.depth_standard_error_m,
+                r.absorbed_mean_w,
+                r.absorbed_std_w,
+                r.depth_absorbed_correlation,
+                r.status
+            )?;
         }
         Ok(())
     })
@@ -152,21 +178,22 @@ pub fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), AppError> {
     for r in &rows {
         md += &format!(
             "| {} | {:.4} | {:.4} | {:.4} | {:.1} | {:.1} | {:.2} | {} |\n",
-            r.0,
-            r.1 * 1e3,
-            r.2 * 1e3,
-            r.3 * 1e3,
-            r.4,
-            r.5,
-            r.6,
-            r.7
+            r.variant,
+            r.depth_mean_m * 1e3,
+            r.depth_std_m * 1e3,
+            r.depth_standard_error_m * 1e3,
+            r.absorbed_mean_w,
+            r.absorbed_std_w,
+            r.depth_absorbed_correlation,
+            r.status
         );
     }
     let md_path = dir.join("comparison.md");
     write_atomic(&md_path, |w| w.write_all(md.as_bytes())).map_err(|e| AppError::io(&md_path, e))?;
-    let labels: Vec<String> = rows.iter().map(|r| r.0.clone()).collect();
-    let means: Vec<f64> = rows.iter().map(|r| if r.1.is_finite() { r.1 } else { 0.0 }).collect();
-    let stds: Vec<f64> = rows.iter().map(|r| if r.2.is_finite() { r.2 } else { 0.0 }).collect();
+    let labels: Vec<String> = rows.iter().map(|r| r.variant.clone()).collect();
+    let finite_or_zero = |v: f64| if v.is_finite() { v } else { 0.0 };
+    let means: Vec<f64> = rows.iter().map(|r| finite_or_zero(r.depth_mean_m)).collect();
+    let stds: Vec<f64> = rows.iter().map(|r| finite_or_zero(r.depth_std_m)).collect();
     plot_error_bars(
         &dir.join("depth_error_bars.png"),
         &format!("{stem}: capillary depth (quasi-steady)"),

@@ -74,7 +74,6 @@ pub fn case_settings(base: &AbsorbSettings, material: &str, variant: &str) -> Ab
 
 /// Runs the six cases, writes the files into `dir`, returns the table rows.
 pub fn section41(dir: &Path, base: &AbsorbSettings) -> Result<Vec<StudyRow>, AppError> {
-    std::fs::create_dir_all(dir).map_err(|e| AppError::io(dir, e))?;
     let mut rows = Vec::new();
     for (material, tag) in [("Al", "al"), ("Ti6Al4V", "ti")] {
         for variant in ["N", "S", "V"] {
@@ -83,6 +82,9 @@ pub fn section41(dir: &Path, base: &AbsorbSettings) -> Result<Vec<StudyRow>, App
             s.vtp = Some(dir.join(format!("{tag}_{variant}.vtp")));
             s.png = Some(dir.join(format!("{tag}_{variant}.png")));
             let o = run_absorb(&s)?;
+            // Only once a variant has run (its settings are valid): a refused study
+            // leaves no folder behind.
+            std::fs::create_dir_all(dir).map_err(|e| AppError::io(dir, e))?;
             let title = format!("{material} {variant}: P_abs = {:.1} %", 100.0 * o.report.absorptance);
             write_outputs(&o, &s, &title)?;
             rows.push(StudyRow {
@@ -176,7 +178,6 @@ pub fn variant_settings(base: &AbsorbSettings, variant: &ScatteringVariant) -> A
 /// `dir`, and returns the rows.
 pub fn scattering(dir: &Path, base: &AbsorbSettings, list: &str) -> Result<Vec<ScatteringRow>, AppError> {
     let variants = ScatteringVariant::parse_list(list).map_err(|e| AppError::Usage(format!("--scattering: {e}")))?;
-    std::fs::create_dir_all(dir).map_err(|e| AppError::io(dir, e))?;
     let mut rows = Vec::new();
     for (name, v) in &variants {
         let mut s = variant_settings(base, v);
@@ -186,6 +187,9 @@ pub fn scattering(dir: &Path, base: &AbsorbSettings, list: &str) -> Result<Vec<S
         s.png = Some(dir.join(format!("{tag}.png")));
         s.ray_paths_vtp = None;
         let o = run_absorb(&s)?;
+        // Only once a variant has run (its settings are valid): a refused study
+        // leaves no folder behind.
+        std::fs::create_dir_all(dir).map_err(|e| AppError::io(dir, e))?;
         let title = format!("{} {name}: P_abs = {:.1} %", o.report.material, 100.0 * o.report.absorptance);
         write_outputs(&o, &s, &title)?;
         let r = &o.report;

@@ -143,6 +143,13 @@ fn section41_study_writes_table_and_six_pictures() {
     }
     assert!(std::fs::read_to_string(d.join("section41.md")).unwrap().contains("| Ti6Al4V | V |"));
     std::fs::remove_dir_all(&d).ok();
+    // Refused settings: an error naming the field and no output folder.
+    let never = d.join("never");
+    let e = section41(&never, &AbsorbSettings { wavelength_nm: -1.0, ..base.clone() }).unwrap_err().to_string();
+    assert!(e.contains("--wavelength-nm"), "{e}");
+    let e = scattering(&never, &AbsorbSettings { absorptance: Some(1.2), ..base }, "N,S:1").unwrap_err().to_string();
+    assert!(e.contains("--absorptance"), "{e}");
+    assert!(!never.exists(), "a refused study left its folder behind");
 }
 
 #[test]
