@@ -32,6 +32,12 @@ use rayon::prelude::*;
 use crate::domain::Domain;
 use crate::particles::{ParticleFlags, Particles, uniform_smoothing_length};
 
+/// The cell grid holds at most this many cells per particle (at least
+/// [`MIN_CELL_CAP`]); beyond it the cells grow (see [`NeighbourSearch::grid_cells`]).
+const MAX_CELLS_PER_PARTICLE: usize = 16;
+/// Cells always allowed, whatever the particle count.
+const MIN_CELL_CAP: usize = 1 << 16;
+
 /// Neighbour lists over a particle set (see the module docs).
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourSearch {
@@ -76,6 +82,29 @@ impl NeighbourSearch {
     /// for the pairs in these lists.
     pub fn wrap_margin_m(&self) -> f64 {
         2.0 * (self.reach_m() + self.skin_m)
+    }
+
+    /// Cells of the last build's grid per axis. The grid covers the particles'
+    /// bounding box (the box along periodic axes) with cells of at least half the
+    /// reach; where that would exceed 16 cells per particle (a few particles far
+    /// from the rest) the cells are made larger instead, so the grid's memory stays
+    /// proportional to the particle count.
+    ///
+    /// ```
+    /// use sph_core::{Domain, NeighbourSearch};
+    /// use sph_core::kernel::Dimension;
+    /// use sph_core::nalgebra::Vector3;
+    /// // Two particles 1 m apart with a 1 mm reach: 1000³ half-reach cells would be
+    /// // needed; the grid stays at 65 536 cells or fewer.
+    /// let domain = Domain::new(Dimension::Three, Vector3::repeat(-1.0), Vector3::repeat(2.0));
+    /// let x = vec![Vector3::zeros(), Vector3::new(1.0, 1.0, 1.0), Vector3::new(5e-4, 0.0, 0.0)];
+    /// let mut ns = NeighbourSearch::new(0.0);
+    /// ns.update(&domain, &x, 1e-3);
+    /// assert!(ns.grid_cells().iter().product::<usize>() <= 1 << 16);
+    /// assert_eq!((ns.of(0), ns.of(1), ns.of(2)), (&[2][..], &[][..], &[0][..]));
+    /// ```
+    pub fn grid_cells(&self) -> [usize; 3] {
+        self.n_cells
     }
 
     /// How many times the lists were rebuilt.
@@ -275,7 +304,25 @@ impl NeighbourSearch {
         // cell visited twice), else sub = 1 (duplicates removed below).
         let periodic_cells = |a: usize, cell: f64| ((domain.max_m[a] - domain.min_m[a]) / cell).floor() as usize;
         let sub: usize = if (0..dim).all(|a| !domain.periodic[a] || periodic_cells(a, 0.5 * reach) >= 5) { 2 } else { 1 };
-        let cell = reach / sub as f64;
+        let mut cell = reach / sub as f64;
+        // The grid is dense over the particles' bounding box (the box on periodic
+        // axes): a few particles far from the rest would make it huge. Cells larger
+        // than reach/sub still cover the reach (more candidates, the same lists up to
+        // their order), so above MAX_CELLS_PER_PARTICLE cells per particle they grow.
+        let cells_along = |a: usize, cell: f64| -> f64 {
+            if a >= dim {
+                1.0
+            } else if domain.periodic[a] {
+                ((domain.max_m[a] - domain.min_m[a]) / cell).floor().max(1.0)
+            } else {
+                ((hi[a] - lo[a]) / cell).floor() + 1.0
+            }
+        };
+        let max_cells = (MAX_CELLS_PER_PARTICLE * n).max(MIN_CELL_CAP) as f64;
+        let grid_cells = |cell: f64| (0..3).map(|a| cells_along(a, cell)).product::<f64>();
+        while grid_cells(cell).is_finite() && grid_cells(cell) > max_cells {
+            cell *= 1.25;
+        }
         for a in 0..3 {
             if a >= dim {
                 self.origin[a] = 0.0;
@@ -588,6 +635,27 @@ mod tests {
                 for i in 0..x.len() {
                     assert_eq!(sorted(ns.of(i)), b[i], "uniform h: particle {i}, periodic {periodic:?}, lz {lz}");
                 }
+            }
+        }
+    }
+
+    #[test]
+    #[allow(clippy::needless_range_loop)]
+    fn sparse_sets_get_a_capped_grid_and_the_same_lists() {
+        // A dense cluster of 1500 points plus 20 strays spread over a 1 m box with a
+        // 0.01 m reach: 200³ half-reach cells over the bounding box without the cap.
+        let mut rnd = uniform_lcg(777);
+        let mut x: Vec<Vector3<f64>> = (0..1500).map(|_| Vector3::new(0.05 * rnd(), 0.05 * rnd(), 0.05 * rnd())).collect();
+        x.extend((0..20).map(|_| Vector3::new(rnd(), rnd(), rnd())));
+        for periodic in [[false; 3], [true, true, false]] {
+            let domain = Domain { dim: Dimension::Three, min_m: Vector3::zeros(), max_m: Vector3::repeat(1.0), periodic };
+            let mut ns = NeighbourSearch::new(0.0);
+            ns.update(&domain, &x, 0.01);
+            let cells: usize = ns.grid_cells().iter().product();
+            assert!(cells <= (16 * x.len()).max(1 << 16), "{cells} cells for {} particles, periodic {periodic:?}", x.len());
+            let b = brute(&domain, &x, 0.01);
+            for i in 0..x.len() {
+                assert_eq!(sorted(ns.of(i)), b[i], "particle {i}, periodic {periodic:?}");
             }
         }
     }
