@@ -313,31 +313,30 @@ impl NeighbourSearch {
             if a >= dim {
                 1.0
             } else if domain.periodic[a] {
-                ((domain.max_m[a] - domain.min_m[a]) / cell).floor().max(1.0)
+                (periodic_cells(a, cell) as f64).max(1.0)
             } else {
                 ((hi[a] - lo[a]) / cell).floor() + 1.0
             }
         };
         let max_cells = (MAX_CELLS_PER_PARTICLE * n).max(MIN_CELL_CAP) as f64;
-        let grid_cells = |cell: f64| (0..3).map(|a| cells_along(a, cell)).product::<f64>();
-        while grid_cells(cell).is_finite() && grid_cells(cell) > max_cells {
+        loop {
+            let total: f64 = (0..3).map(|a| cells_along(a, cell)).product();
+            if !(total.is_finite() && total > max_cells) {
+                break;
+            }
             cell *= 1.25;
         }
         for a in 0..3 {
+            let nc = cells_along(a, cell) as usize;
+            self.n_cells[a] = nc;
             if a >= dim {
                 self.origin[a] = 0.0;
-                self.n_cells[a] = 1;
                 self.cell_size[a] = f64::INFINITY;
             } else if domain.periodic[a] {
-                let l = domain.max_m[a] - domain.min_m[a];
-                let nc = periodic_cells(a, cell).max(1);
                 self.origin[a] = domain.min_m[a];
-                self.n_cells[a] = nc;
-                self.cell_size[a] = l / nc as f64;
+                self.cell_size[a] = (domain.max_m[a] - domain.min_m[a]) / nc as f64;
             } else {
-                let nc = (((hi[a] - lo[a]) / cell).floor() as usize + 1).max(1);
                 self.origin[a] = lo[a];
-                self.n_cells[a] = nc;
                 self.cell_size[a] = cell;
             }
         }
