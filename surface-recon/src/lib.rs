@@ -12,7 +12,10 @@
 //!    directed edges with join/glue, boundary re-pivoting with each larger radius; relative
 //!    tolerances and index tie-breaks make exact lattices deterministic. Output: an
 //!    [`IndexedMesh`] whose triangles face outward (into the vapour).
-//! 3. **Diagnostics** ([`diagnose`]): boundary edges and loops, non-manifold edges and
+//! 3. **Hole filling** ([`fill_holes`], Liepa 2003): the small boundary loops pivoting leaves
+//!    (disordered particles at a hot capillary tip) closed by their minimum-area triangulation,
+//!    the outer rim of each component left open, no vertex added.
+//! 4. **Diagnostics** ([`diagnose`]): boundary edges and loops, non-manifold edges and
 //!    vertices, flipped edges, unused points, Euler characteristic.
 //!
 //! Mesh and point-cloud I/O ([`io`]) is shared by the whole workspace: the ray tracer reads
@@ -47,6 +50,7 @@ mod geometry;
 mod grid;
 mod hash;
 pub mod io;
+pub mod liepa2003_hole_filling;
 mod mesh;
 mod spacing;
 
@@ -54,5 +58,6 @@ pub use ball_pivoting::{BallPivotError, BallPivotParams, BallPivotWorkspace, Rec
 pub use detection::{DetectionError, DivergenceOfPosition, Marrone2010, SurfaceDetector, SurfaceParticles, detect_surface};
 pub use diagnostics::{MeshDiagnostics, diagnose};
 pub use io::{MeshIoError, read_mesh};
+pub use liepa2003_hole_filling::{HoleFillParams, HoleFillStats, HoleFillWorkspace, fill_holes, fill_holes_into};
 pub use mesh::{IndexedMesh, PointCloud};
 pub use spacing::estimate_spacing;

@@ -77,6 +77,7 @@ fn sections(tracer: &str) -> WeldSections {
         coupling: CouplingSection {
             capillary_radius: Length(0.11e-3),
             radii_dx: vec![1.0, 1.5, 3.0],
+            fill_holes_max_edges: 48,
             detector: DetectorChoice::Marrone,
             depth_probe_radius: None,
             quasi_steady_start: Duration(0.0),

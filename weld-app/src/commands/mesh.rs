@@ -17,7 +17,9 @@ use clap::{Args, ValueEnum};
 use serde::Serialize;
 use surface_recon::detection::{DivergenceOfPosition, Marrone2010, SurfaceDetector, detect_surface};
 use surface_recon::io::{PlyFormat, read_ply_points, write_ply};
-use surface_recon::{BallPivotParams, IndexedMesh, MeshDiagnostics, diagnose, estimate_spacing, reconstruct};
+use surface_recon::{
+    BallPivotParams, HoleFillParams, HoleFillStats, IndexedMesh, MeshDiagnostics, diagnose, estimate_spacing, fill_holes, reconstruct,
+};
 
 use crate::error::AppError;
 
@@ -57,6 +59,10 @@ pub struct MeshArgs {
     /// Surface criterion for --detect.
     #[arg(long, value_enum, default_value_t = DetectorKind::Marrone2010, requires = "detect")]
     pub detector: DetectorKind,
+    /// After pivoting, close the holes with at most N boundary edges by their minimum-area
+    /// triangulation (Liepa 2003); each component's outer rim stays open. 0 (default): off.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub fill_holes: usize,
 }
 
 /// What `weld-app mesh` reports (printed, and written with `--json`).
@@ -100,6 +106,8 @@ pub struct MeshReport {
     pub components: usize,
     /// Three-edge holes closed after the last radius.
     pub filled_holes: usize,
+    /// Holes closed by `--fill-holes` (and the triangles that added).
+    pub hole_fill: HoleFillStats,
     /// Wall time of surface detection (s).
     pub detect_seconds: f64,
     /// Wall time of ball pivoting (s).
@@ -182,7 +190,8 @@ pub fn mesh(args: &MeshArgs) -> Result<MeshReport, AppError> {
     let detect_seconds = if args.detect { t0.elapsed().as_secs_f64() } else { 0.0 };
     let params = BallPivotParams { radii: radii.clone(), ..BallPivotParams::default() };
     let t1 = Instant::now();
-    let (mesh, stats) = reconstruct(&points, &normals, &params).map_err(|e| other(format!("{input}: {e}")))?;
+    let (mut mesh, stats) = reconstruct(&points, &normals, &params).map_err(|e| other(format!("{input}: {e}")))?;
+    let hole_fill = fill_holes(&mut mesh, &HoleFillParams { max_loop_edges: args.fill_holes, keep_rim: true });
     let mesh_seconds = t1.elapsed().as_secs_f64();
     let d: MeshDiagnostics = diagnose(&mesh);
     write_mesh(&args.out, &mesh, &normals)?;
@@ -206,6 +215,7 @@ pub fn mesh(args: &MeshArgs) -> Result<MeshReport, AppError> {
         euler_characteristic: d.euler_characteristic,
         components: d.components,
         filled_holes: stats.filled_holes,
+        hole_fill,
         detect_seconds,
         mesh_seconds,
         seconds: detect_seconds + mesh_seconds,
@@ -240,6 +250,13 @@ pub fn format_report(r: &MeshReport) -> String {
     );
     s += &format!("radii            {}\n", r.radii.iter().map(|x| format!("{x:.6e}")).collect::<Vec<_>>().join(", "));
     s += &format!("triangles        {}\n", r.triangles);
+    if r.hole_fill.loops > 0 {
+        let h = &r.hole_fill;
+        s += &format!(
+            "holes filled     {} ({} triangles; left open: {} rim(s), {} too large, {} unfillable)\n",
+            h.filled, h.triangles_added, h.rims, h.too_large, h.unfillable
+        );
+    }
     s += &format!("boundary edges   {} in {} loop(s)\n", r.boundary_edges, r.boundary_loops);
     s += &format!("non-manifold     {} edges, {} vertices\n", r.non_manifold_edges, r.non_manifold_vertices);
     s += &format!("flipped edges    {}\n", r.inconsistent_edges);
@@ -270,7 +287,17 @@ mod tests {
     }
 
     fn args(points: PathBuf, out: PathBuf) -> MeshArgs {
-        MeshArgs { points, radii: None, radii_dx: None, dx: None, out, json: None, detect: false, detector: DetectorKind::Marrone2010 }
+        MeshArgs {
+            points,
+            radii: None,
+            radii_dx: None,
+            dx: None,
+            out,
+            json: None,
+            detect: false,
+            detector: DetectorKind::Marrone2010,
+            fill_holes: 0,
+        }
     }
 
     /// Fibonacci sphere of 2000 points, radius 2 mm, written as float64 binary PLY with normals.

@@ -61,6 +61,12 @@ pub struct ExportedCapillary {
     /// Of which on the liquid triangles, W.
     #[serde(default)]
     pub liquid_absorbed_power_w: f64,
+    /// Holes closed after ball pivoting (`[coupling] fill_holes_max_edges`).
+    #[serde(default)]
+    pub holes_filled: usize,
+    /// Triangles those fills added (included in `triangles`).
+    #[serde(default)]
+    pub fill_triangles: usize,
 }
 
 /// The material as `weld-app absorb --material` takes it: a registered name, or
@@ -140,11 +146,11 @@ pub fn write_index(
 ) -> Result<(), AppError> {
     let csv = dir.join("capillaries.csv");
     write_atomic(&csv, |w| {
-        writeln!(w, "call,time_s,mesh,beam_x_m,beam_y_m,triangles,liquid_triangles,absorbed_power_w,liquid_absorbed_power_w")?;
+        writeln!(w, "call,time_s,mesh,beam_x_m,beam_y_m,triangles,liquid_triangles,absorbed_power_w,liquid_absorbed_power_w,holes_filled,fill_triangles")?;
         for r in rows {
             writeln!(
                 w,
-                "{},{:e},{},{:e},{:e},{},{},{:e},{:e}",
+                "{},{:e},{},{:e},{:e},{},{},{:e},{:e},{},{}",
                 r.call,
                 r.time_s,
                 r.mesh,
@@ -153,7 +159,9 @@ pub fn write_index(
                 r.triangles,
                 r.liquid_triangles,
                 r.absorbed_power_w,
-                r.liquid_absorbed_power_w
+                r.liquid_absorbed_power_w,
+                r.holes_filled,
+                r.fill_triangles
             )?;
         }
         Ok(())

@@ -16,7 +16,10 @@ use sph_core::kernel::{Dimension, Kernel};
 use sph_core::particles::Particles;
 use sph_core::solver::Solver;
 use surface_recon::detection::DetectionWorkspace;
-use surface_recon::{BallPivotParams, BallPivotWorkspace, DivergenceOfPosition, Marrone2010, SurfaceDetector, SurfaceParticles};
+use surface_recon::{
+    BallPivotParams, BallPivotWorkspace, DivergenceOfPosition, HoleFillParams, HoleFillStats, HoleFillWorkspace, Marrone2010,
+    SurfaceDetector, SurfaceParticles, fill_holes_into,
+};
 
 use super::config::{CouplingSection, DetectorChoice, RayTracingSection};
 use crate::coupling::heat_deposit::{DepositWorkspace, PowerSource, deposit_power};
@@ -146,6 +149,8 @@ pub struct CallOutcome {
     pub liquid: Vec<u8>,
     /// Of the absorbed power, the part absorbed on the liquid triangles, W.
     pub liquid_absorbed_w: f64,
+    /// What the hole filling after ball pivoting did.
+    pub holes: HoleFillStats,
     /// Stage timings.
     pub times: StageTimes,
 }
@@ -183,6 +188,8 @@ pub struct CapillaryTracer {
     surface: SurfaceParticles,
     bpa: BallPivotParams,
     bpa_ws: BallPivotWorkspace,
+    holes: HoleFillParams,
+    hole_ws: HoleFillWorkspace,
     region_points: Vec<Point3<f64>>,
     region_particle: Vec<usize>,
     mesh_points: Vec<Point3<f64>>,
@@ -220,6 +227,8 @@ impl CapillaryTracer {
             surface: SurfaceParticles::default(),
             bpa,
             bpa_ws: BallPivotWorkspace::new(),
+            holes: HoleFillParams { max_loop_edges: coupling.fill_holes_max_edges, keep_rim: true },
+            hole_ws: HoleFillWorkspace::default(),
             region_points: Vec::new(),
             region_particle: Vec::new(),
             mesh_points: Vec::new(),
@@ -296,7 +305,8 @@ impl CapillaryTracer {
         let t1 = Instant::now();
         surface_recon::reconstruct_into(&self.mesh_points, &self.mesh_normals, &self.bpa, &mut self.bpa_ws)
             .map_err(|e| CallError::Mesh(e.to_string()))?;
-        let triangles = self.bpa_ws.triangles().to_vec();
+        let mut triangles = self.bpa_ws.triangles().to_vec();
+        let holes = fill_holes_into(&self.mesh_points, &mut triangles, &self.holes, &mut self.hole_ws);
         times.mesh_s = t1.elapsed().as_secs_f64();
         if triangles.is_empty() {
             return Err(CallError::Mesh(format!("no triangles from {} surface points", self.mesh_points.len())));
@@ -390,6 +400,7 @@ impl CapillaryTracer {
             liquid,
             triangles,
             absorbed_w,
+            holes,
             times,
         })
     }

@@ -180,6 +180,12 @@ pub struct CouplingSection {
     /// Surface detector: `"marrone"` (default) or `"divergence"`.
     #[serde(default)]
     pub detector: DetectorChoice,
+    /// Close the holes ball pivoting leaves in the capillary mesh that have at most this many
+    /// boundary edges (minimum-area triangulation, `surface_recon::fill_holes`; the outer rim
+    /// of the meshed region is never closed). Default 48; 0 switches it off — rays then pass
+    /// through such holes and leave the mesh below the workpiece top.
+    #[serde(default = "default_fill_holes")]
+    pub fill_holes_max_edges: usize,
     /// Radius around the beam axis in which the capillary depth is measured
     /// (default: the focal radius).
     #[serde(default)]
@@ -197,6 +203,9 @@ pub struct CouplingSection {
     pub write_meshes: bool,
 }
 
+fn default_fill_holes() -> usize {
+    surface_recon::HoleFillParams::default().max_loop_edges
+}
 fn default_radii_dx() -> Vec<f64> {
     vec![1.0, 1.5, 3.0]
 }

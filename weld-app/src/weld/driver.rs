@@ -340,6 +340,8 @@ impl WeldDriver {
                 liquid_triangles: outcome.liquid.iter().filter(|&&l| l != 0).count(),
                 absorbed_power_w: outcome.power_absorbed_w,
                 liquid_absorbed_power_w: outcome.liquid_absorbed_w,
+                holes_filled: outcome.holes.filled,
+                fill_triangles: outcome.holes.triangles_added,
             });
             let base_seed = self.sections.raytracing.seed;
             write_index(out_dir, &self.state.capillaries, &self.sections, &self.absorb_material, |call| base_seed.wrapping_add(call))?;
