@@ -58,6 +58,6 @@ pub use ball_pivoting::{BallPivotError, BallPivotParams, BallPivotWorkspace, Rec
 pub use detection::{DetectionError, DivergenceOfPosition, Marrone2010, SurfaceDetector, SurfaceParticles, detect_surface};
 pub use diagnostics::{MeshDiagnostics, diagnose};
 pub use io::{MeshIoError, read_mesh};
-pub use liepa2003_hole_filling::{HoleFillParams, HoleFillStats, HoleFillWorkspace, fill_holes, fill_holes_into};
+pub use liepa2003_hole_filling::{HoleFillParams, HoleFillStats, HoleFillWorkspace, fill_holes, fill_holes_into, fill_holes_where};
 pub use mesh::{IndexedMesh, PointCloud};
 pub use spacing::estimate_spacing;

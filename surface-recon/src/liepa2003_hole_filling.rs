@@ -82,6 +82,8 @@ pub struct HoleFillStats {
     /// Loops that cannot be walked (inconsistently oriented neighbours) or have no triangulation
     /// without reusing a mesh edge or a zero-area triangle (left open).
     pub unfillable: usize,
+    /// Loops the caller's veto kept open ([`fill_holes_where`]).
+    pub vetoed: usize,
     /// Triangles added.
     pub triangles_added: usize,
 }
@@ -132,6 +134,36 @@ pub fn fill_holes_into(
     triangles: &mut Vec<[u32; 3]>,
     params: &HoleFillParams,
     ws: &mut HoleFillWorkspace,
+) -> HoleFillStats {
+    fill_holes_where(vertices, triangles, params, ws, |_| true)
+}
+
+/// [`fill_holes_into`] with a veto: a loop that qualifies is filled only if `may_fill(loop)`
+/// returns true for its vertex indices (in loop order). Vetoed loops count as
+/// [`HoleFillStats::vetoed`]. The weld uses it to keep a capillary's exit at the workpiece
+/// bottom (full penetration) open.
+///
+/// ```
+/// use surface_recon::{HoleFillParams, HoleFillWorkspace, fill_holes_where};
+/// use surface_recon::nalgebra::Point3;
+/// // A square ring of 8 triangles around a square hole, in z = 0.
+/// let v: Vec<Point3<f64>> = [(0., 0.), (3., 0.), (3., 3.), (0., 3.), (1., 1.), (2., 1.), (2., 2.), (1., 2.)]
+///     .iter().map(|&(x, y)| Point3::new(x, y, 0.0)).collect();
+/// let ring = vec![[0, 1, 5], [0, 5, 4], [1, 2, 6], [1, 6, 5], [2, 3, 7], [2, 7, 6], [3, 0, 4], [3, 4, 7]];
+/// let mut ws = HoleFillWorkspace::default();
+/// let mut t = ring.clone();
+/// let s = fill_holes_where(&v, &mut t, &HoleFillParams::default(), &mut ws, |l| l.iter().all(|&i| v[i as usize].x > 0.5));
+/// assert_eq!((s.filled, s.vetoed, t.len()), (1, 0, 10));
+/// let mut t = ring.clone();
+/// let s = fill_holes_where(&v, &mut t, &HoleFillParams::default(), &mut ws, |l| l.iter().all(|&i| v[i as usize].x > 1.5));
+/// assert_eq!((s.filled, s.vetoed, t.len()), (0, 1, 8));
+/// ```
+pub fn fill_holes_where(
+    vertices: &[Point3<f64>],
+    triangles: &mut Vec<[u32; 3]>,
+    params: &HoleFillParams,
+    ws: &mut HoleFillWorkspace,
+    may_fill: impl Fn(&[u32]) -> bool,
 ) -> HoleFillStats {
     let mut stats = HoleFillStats::default();
     if params.max_loop_edges < 3 {
@@ -261,6 +293,10 @@ pub fn fill_holes_into(
         }
         if n < 3 {
             stats.unfillable += 1;
+            continue;
+        }
+        if !may_fill(&ws.loop_vertices[a..b]) {
+            stats.vetoed += 1;
             continue;
         }
         if triangulate(vertices, a, n, ws, triangles) {

@@ -18,7 +18,7 @@ use sph_core::solver::Solver;
 use surface_recon::detection::DetectionWorkspace;
 use surface_recon::{
     BallPivotParams, BallPivotWorkspace, DivergenceOfPosition, HoleFillParams, HoleFillStats, HoleFillWorkspace, Marrone2010,
-    SurfaceDetector, SurfaceParticles, fill_holes_into,
+    SurfaceDetector, SurfaceParticles, fill_holes_where,
 };
 
 use super::config::{CouplingSection, DetectorChoice, RayTracingSection};
@@ -306,7 +306,12 @@ impl CapillaryTracer {
         surface_recon::reconstruct_into(&self.mesh_points, &self.mesh_normals, &self.bpa, &mut self.bpa_ws)
             .map_err(|e| CallError::Mesh(e.to_string()))?;
         let mut triangles = self.bpa_ws.triangles().to_vec();
-        let holes = fill_holes_into(&self.mesh_points, &mut triangles, &self.holes, &mut self.hole_ws);
+        // A loop reaching down to the lowest meshed layer is the capillary's exit through the
+        // workpiece bottom (full penetration): it stays open.
+        let exit_z = bottom_z_m + 3.0 * dx;
+        let pts = &self.mesh_points;
+        let holes =
+            fill_holes_where(pts, &mut triangles, &self.holes, &mut self.hole_ws, |l| l.iter().all(|&v| pts[v as usize].z > exit_z));
         times.mesh_s = t1.elapsed().as_secs_f64();
         if triangles.is_empty() {
             return Err(CallError::Mesh(format!("no triangles from {} surface points", self.mesh_points.len())));
