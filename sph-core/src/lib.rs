@@ -66,6 +66,7 @@ pub mod bench_cases;
 pub mod checkpoint;
 pub mod config;
 pub mod domain;
+pub mod ejected_particles;
 pub mod free_surface;
 pub mod geometry;
 pub mod gray2001_elastic_solid;

@@ -200,3 +200,85 @@ fn sweep_compares_scattering_variants() {
     let bad = weld_app(&["sweep", case.to_str().unwrap(), "--scattering", "Q:1"]);
     assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("--scattering"));
 }
+
+/// A liquid droplet beside the plate thrown at 8 m/s towards the domain's +x face: without
+/// `remove_ejected_particles` the run stops when it leaves the domain; with it the droplet's
+/// particles are removed and booked, and the metal energy balance closes with them.
+#[test]
+fn spatter_is_removed_and_booked_or_stops_the_run() {
+    let case = |remove: bool| {
+        format!(
+            r#"
+description = "droplet leaving the domain"
+[simulation]
+dimension = 3
+particle_spacing = "20 um"
+end_time = "30 us"
+domain_min = ["-0.2 mm", "-0.2 mm", "-0.2 mm"]
+domain_max = ["0.4 mm", "0.2 mm", "0.1 mm"]
+[physics]
+remove_ejected_particles = {remove}
+[[materials]]
+name = "ti"
+material = "Ti6Al4V"
+sound_speed_m_s = 50.0
+[[blocks]]
+material = "ti"
+temperature_k = 293.0
+shapes = [{{ type = "box", min = ["-0.1 mm", "-0.1 mm", "-0.1 mm"], max = ["0.1 mm", "0.1 mm", 0] }}]
+[[blocks]]
+material = "ti"
+temperature_k = 2500.0
+velocity_m_s = [8.0, 0.0, 0.0]
+shapes = [{{ type = "box", min = ["0.13 mm", "-0.03 mm", "-0.06 mm"], max = ["0.19 mm", "0.03 mm", 0] }}]
+[laser]
+power_w = 84.0
+focal_diameter = "0.1 mm"
+start = [0, 0]
+feed_velocity_m_s = [0.0, 0.0]
+top_z = 0
+[raytracing]
+interval = "10 us"
+rays = 1000
+seed = 3
+[coupling]
+capillary_radius = "0.1 mm"
+write_meshes = false
+[output]
+snapshot_interval = "30 us"
+"#
+        )
+    };
+    let dir = tmp("spatter");
+    let stop = dir.join("stop.toml");
+    std::fs::write(&stop, case(false)).unwrap();
+    let out = weld_app(&["run", stop.to_str().unwrap(), "--out", dir.join("stop").to_str().unwrap(), "--quiet"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("left the domain"), "{err}");
+    let keep = dir.join("keep.toml");
+    std::fs::write(&keep, case(true)).unwrap();
+    let out = weld_app(&["run", keep.to_str().unwrap(), "--out", dir.join("keep").to_str().unwrap(), "--quiet"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("keep/summary.json")).unwrap()).unwrap();
+    let e = &s["ejected"];
+    // every droplet particle (the box holds 3-4 lattice rows per axis) and none of the plate's
+    let n = e["particles"].as_u64().unwrap();
+    let sph = std::fs::read_to_string(dir.join("keep/sph_timeseries.csv")).unwrap();
+    let col = |line: &str| line.rsplit(',').next().unwrap().parse::<u64>().unwrap();
+    let (first, last) = (col(sph.lines().nth(1).unwrap()), col(sph.lines().last().unwrap()));
+    assert!((27..=64).contains(&n) && first - last == n, "{e}: {first} -> {last} particles");
+    let speed = e["max_speed_m_s"].as_f64().unwrap();
+    assert!((7.0..9.0).contains(&speed), "droplet speed {speed} m/s");
+    // n particles of (20 um)^3 at Ti-6Al-4V's liquid density (≈ 3.9-4.0 t/m^3 at 2500 K, 3 %)
+    let m = e["mass_kg"].as_f64().unwrap();
+    assert!((m / (n as f64 * 8e-15 * 3950.0) - 1.0).abs() < 0.03, "ejected mass {m} kg");
+    // The balance closes with the ejected energy booked (the droplet flies free, so no kinetic
+    // energy is exchanged through the SPH forces, which the enthalpy equation would not carry).
+    let l = &s["weld"]["energy_ledger_j"];
+    let ejected = l["ejected"].as_f64().unwrap();
+    assert!((ejected - e["energy_j"].as_f64().unwrap()).abs() < 1e-15);
+    assert!(ejected > 1e-4, "the droplet carried its enthalpy away: {ejected} J");
+    let r = l["metal_residual"].as_f64().unwrap();
+    assert!(r.abs() < 1e-9 * ejected, "metal residual {r} J with {ejected} J ejected");
+}

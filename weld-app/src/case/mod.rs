@@ -115,6 +115,12 @@ pub struct PhysicsSection {
     /// particle removal and mass booking of `[free_surface] evaporation`.
     #[serde(default)]
     pub surface_losses: bool,
+    /// Remove particles (spatter) that come within one kernel support of a non-periodic domain
+    /// face, slower than the sound speed, and book their mass and energy in `summary.json`
+    /// (`ejected`) instead of stopping the run (default false: a particle leaving the domain
+    /// stops the run). See `sph_core::ejected_particles`.
+    #[serde(default)]
+    pub remove_ejected_particles: bool,
 }
 
 impl Default for PhysicsSection {
@@ -127,6 +133,7 @@ impl Default for PhysicsSection {
             density_diffusion: default_diffusion(),
             mushy_drag_1_s: default_drag(),
             surface_losses: false,
+            remove_ejected_particles: false,
         }
     }
 }

@@ -7,6 +7,7 @@ use std::path::Path;
 use nalgebra::Point3;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
+use sph_core::ejected_particles::{EjectionLedger, remove_ejected};
 use sph_core::free_surface::{EvaporationLedger, EvaporationProbe, remove_evaporated};
 use sph_core::kernel::Kernel;
 use sph_core::refinement::Refiner;
@@ -25,6 +26,9 @@ pub struct HookState {
     pub weld: Option<WeldState>,
     /// Particles removed by evaporation.
     pub evaporation: EvaporationLedger,
+    /// Particles removed at the domain boundary (`[physics] remove_ejected_particles`).
+    #[serde(default)]
+    pub ejected: EjectionLedger,
     /// Cross-section PNGs written (their times in s).
     pub cross_sections_done: Vec<f64>,
 }
@@ -38,6 +42,9 @@ pub struct RunHooks {
     evaporation_on: bool,
     /// Evaporated particles.
     pub evaporation: EvaporationLedger,
+    ejection_on: bool,
+    /// Particles removed at the domain boundary (spatter).
+    pub ejected: EjectionLedger,
     cross_sections_done: Vec<f64>,
     /// Multilevel refinement (`[refinement]`).
     pub refiner: Option<Refiner>,
@@ -51,7 +58,7 @@ fn usage(e: impl std::fmt::Display) -> AppError {
 pub fn install<K: Kernel + 'static>(case: &Case, solver: &mut Solver<K>) -> Result<RunHooks, AppError> {
     let f = &case.file;
     let path = case.path.display();
-    let mut hooks = RunHooks::default();
+    let mut hooks = RunHooks { ejection_on: f.physics.remove_ejected_particles, ..RunHooks::default() };
     if let Some(rc) = &f.refinement {
         rc.validate().map_err(|e| usage(format!("{path}: [refinement] {e}")))?;
         let dx = solver.particle_spacing_m();
@@ -167,6 +174,10 @@ impl RunHooks {
         if self.evaporation_on {
             remove_evaporated(solver, &mut self.evaporation);
         }
+        if self.ejection_on {
+            let margin_m = solver.kernel().support_radius(solver.smoothing_length_m());
+            remove_ejected(solver, margin_m, &mut self.ejected);
+        }
         if let Some(r) = &mut self.refiner {
             r.after_step(solver);
         }
@@ -220,6 +231,7 @@ impl RunHooks {
         HookState {
             weld: self.weld.as_ref().map(|w| w.state.clone()),
             evaporation: self.evaporation,
+            ejected: self.ejected,
             cross_sections_done: self.cross_sections_done.clone(),
         }
     }
@@ -230,6 +242,7 @@ impl RunHooks {
             w.restore(ws);
         }
         self.evaporation = s.evaporation;
+        self.ejected = s.ejected;
         self.cross_sections_done = s.cross_sections_done;
     }
 
@@ -244,6 +257,9 @@ impl RunHooks {
         let mut extra = serde_json::Map::new();
         if self.evaporation_on || self.evaporation_probe.is_some() {
             extra.insert("evaporation".into(), serde_json::to_value(self.evaporation).unwrap_or(Value::Null));
+        }
+        if self.ejection_on {
+            extra.insert("ejected".into(), serde_json::to_value(self.ejected).unwrap_or(Value::Null));
         }
         if let Some(r) = &self.refiner {
             let t = r.totals();
@@ -263,7 +279,15 @@ impl RunHooks {
             )?;
             extra.insert(
                 "weld".into(),
-                report::summary(&w.state, solver, w.sections.laser.top_z.0, w.sections.coupling.quasi_steady_start.0, &label, wall_time_s),
+                report::summary(
+                    &w.state,
+                    solver,
+                    w.sections.laser.top_z.0,
+                    w.sections.coupling.quasi_steady_start.0,
+                    &label,
+                    wall_time_s,
+                    self.ejected.energy_j,
+                ),
             );
         }
         Ok(Value::Object(extra))

@@ -122,6 +122,7 @@ pub fn summary<K: Kernel>(
     quasi_steady_start_s: f64,
     variant: &str,
     wall_time_s: f64,
+    ejected_energy_j: f64,
 ) -> Value {
     let steady: Vec<&WeldRow> = state.rows.iter().filter(|r| r.time_s >= quasi_steady_start_s).collect();
     let depth: Vec<f64> = steady.iter().map(|r| r.capillary_depth_m).collect();
@@ -167,8 +168,9 @@ pub fn summary<K: Kernel>(
             "deposited_into_sph": l.deposited_j,
             "other_heat_sources_and_losses": other_sources_j,
             "internal_energy_gain": internal_gain,
-            "metal_residual": l.deposited_j + other_sources_j - internal_gain,
-            "note": "laser_in = absorbed_walls + absorbed_vapour + escaped + truncated (optics_residual); deposited + other sources/losses (evaporation, surface losses) = gain of Σ m h + ½ m v² (metal_residual; removed particles' energy and fixed-temperature boundaries appear here)"
+            "ejected": ejected_energy_j,
+            "metal_residual": l.deposited_j + other_sources_j - ejected_energy_j - internal_gain,
+            "note": "laser_in = absorbed_walls + absorbed_vapour + escaped + truncated (optics_residual); deposited + other sources/losses (evaporation, surface losses) - ejected (spatter removed at the domain boundary) = gain of Σ m h + ½ m v² (metal_residual; evaporated particles' energy and fixed-temperature boundaries appear here)"
         },
         "wall_time_s": {
             "total": wall_time_s,
