@@ -6,7 +6,7 @@
 //! Ball pivoting on SPH surface particles leaves holes wherever the particles are disordered
 //! (a hot, fast-moving capillary tip, a re-solidified rough seam): loops of 3 to a few tens of
 //! boundary edges that no ball radius closes. A ray tracer sees straight through them. On the
-//! medium aluminium weld (`cases/aluminium-medium.toml`) 6–35 % of the 1 kW beam left the
+//! medium aluminium weld (`cases/aluminium-medium.toml`) 3–35 % of the 1 kW beam left the
 //! capillary meshes *below* the workpiece top through such holes — power that in the metal
 //! would have hit the capillary wall — more than the 10–26 % the walls absorbed.
 //!
