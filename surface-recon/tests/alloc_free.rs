@@ -1,6 +1,6 @@
 //! The per-step calls allocate nothing once their workspace has seen a cloud of the same size:
 //! a counting global allocator around the second call of `reconstruct_into` (sequential, and
-//! the slab mode on a 2-thread pool).
+//! the slab mode on a 2-thread pool) and of `fill_holes_into`.
 
 mod common;
 
@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use common::{CavityPlate, fibonacci_spacing, fibonacci_sphere};
 use surface_recon::nalgebra::Point3;
-use surface_recon::{BallPivotParams, BallPivotWorkspace, reconstruct_into};
+use surface_recon::{BallPivotParams, BallPivotWorkspace, HoleFillParams, HoleFillWorkspace, fill_holes_into, reconstruct_into};
 
 struct Counting;
 
@@ -50,6 +50,22 @@ fn second_reconstruction_allocates_nothing() {
         assert!(stats.triangles > 1000);
         assert_eq!(after - before, 0, "{name}: {} allocations in a warm reconstruct_into", after - before);
     }
+    // Hole filling on the plate mesh with every 50th triangle removed: a warm workspace and an
+    // output vector with room for the fills allocate nothing.
+    reconstruct_into(&pp, &pn, &plate_params, &mut ws).unwrap();
+    let holed: Vec<[u32; 3]> = ws.triangles().iter().enumerate().filter(|(t, _)| t % 50 != 7).map(|(_, t)| *t).collect();
+    let mut hws = HoleFillWorkspace::default();
+    let hp = HoleFillParams::default();
+    let mut tris = Vec::with_capacity(holed.len() + 1000);
+    tris.extend_from_slice(&holed);
+    let warm = fill_holes_into(&pp, &mut tris, &hp, &mut hws);
+    tris.clear();
+    tris.extend_from_slice(&holed);
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let stats = fill_holes_into(&pp, &mut tris, &hp, &mut hws);
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    assert!(stats.filled > 10 && stats == warm, "{stats:?}");
+    assert_eq!(after - before, 0, "hole filling: {} allocations in a warm fill_holes_into", after - before);
     // Slab mode on a 2-thread pool (in the same test: the counter is global).
     let wide = CavityPlate { n: [64, 32, 30], dx: 1.0, radius: 6.0, depth: 22.0, open: true };
     let (wp, wn) = wide.surface();
