@@ -43,7 +43,8 @@ impl MeshDiagnostics {
     }
 }
 
-fn find(parent: &mut [u32], mut x: u32) -> u32 {
+/// Union-find root of `x` with path halving (shared with the hole filling).
+pub(crate) fn find(parent: &mut [u32], mut x: u32) -> u32 {
     while parent[x as usize] != x {
         let p = parent[parent[x as usize] as usize];
         parent[x as usize] = p;
@@ -52,7 +53,8 @@ fn find(parent: &mut [u32], mut x: u32) -> u32 {
     x
 }
 
-fn union(parent: &mut [u32], a: u32, b: u32) -> bool {
+/// Joins the sets of `a` and `b` under the smaller root; false if they were one already.
+pub(crate) fn union(parent: &mut [u32], a: u32, b: u32) -> bool {
     let (ra, rb) = (find(parent, a), find(parent, b));
     if ra == rb {
         return false;

@@ -51,6 +51,7 @@ use nalgebra::Point3;
 use serde::{Deserialize, Serialize};
 
 use crate::IndexedMesh;
+use crate::diagnostics::{find, union};
 
 /// Which holes [`fill_holes`] closes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -111,15 +112,6 @@ pub struct HoleFillWorkspace {
 pub fn fill_holes(mesh: &mut IndexedMesh, params: &HoleFillParams) -> HoleFillStats {
     let mut ws = HoleFillWorkspace::default();
     fill_holes_into(&mesh.vertices, &mut mesh.triangles, params, &mut ws)
-}
-
-fn find(parent: &mut [u32], mut x: u32) -> u32 {
-    while parent[x as usize] != x {
-        let p = parent[parent[x as usize] as usize];
-        parent[x as usize] = p;
-        x = p;
-    }
-    x
 }
 
 fn area(a: &Point3<f64>, b: &Point3<f64>, c: &Point3<f64>) -> f64 {
@@ -192,10 +184,7 @@ pub fn fill_holes_where(
         let (lo, hi, t0) = ws.edges[s];
         let mut e = s + 1;
         while e < ws.edges.len() && ws.edges[e].0 == lo && ws.edges[e].1 == hi {
-            let (r0, r1) = (find(&mut ws.parent, t0), find(&mut ws.parent, ws.edges[e].2));
-            if r0 != r1 {
-                ws.parent[r0.max(r1) as usize] = r0.min(r1);
-            }
+            union(&mut ws.parent, t0, ws.edges[e].2);
             e += 1;
         }
         ws.undirected.push((lo, hi));
